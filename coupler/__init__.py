@@ -1,0 +1,1 @@
+"""demfoam: coupler package."""

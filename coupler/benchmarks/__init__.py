@@ -1,0 +1,1 @@
+"""Benchmarks of the coupled run (see scripts/registry.py)."""

@@ -1,0 +1,1 @@
+"""Verification cases of the coupler and solver (see scripts/registry.py)."""

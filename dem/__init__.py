@@ -1,0 +1,1 @@
+"""demfoam: dem package."""

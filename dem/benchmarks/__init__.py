@@ -1,0 +1,1 @@
+"""Benchmarks of the DEM engine (see scripts/registry.py)."""
