@@ -25,8 +25,8 @@ if [ "${#need_apt[@]}" -gt 0 ]; then
   fi
   log "apt-get install ${need_apt[*]}"
   export DEBIAN_FRONTEND=noninteractive
-  apt-get update -qq
-  apt-get install -y -qq --no-install-recommends "${need_apt[@]}" >/dev/null
+  apt-get -o DPkg::Lock::Timeout=600 update -qq
+  apt-get -o DPkg::Lock::Timeout=600 install -y -qq --no-install-recommends "${need_apt[@]}" >/dev/null
 fi
 
 # --- OpenFOAM source tree for headers and wmake (Debian ships neither)
@@ -41,7 +41,7 @@ if [ "${DEMFOAM_SKIP_SOLVER:-0}" != 1 ] && [ ! -f "$FOAM_TREE/.demfoam-ready" ];
       else
         sed -n 's/^deb /deb-src /p' /etc/apt/sources.list > /etc/apt/sources.list.d/demfoam-src.list
       fi
-      apt-get update -qq
+      apt-get -o DPkg::Lock::Timeout=600 update -qq
     fi
     mkdir -p "$SRC_PARENT"
     log "apt-get source openfoam (headers and wmake)"
