@@ -1,0 +1,101 @@
+"""Interpolation to particles, momentum exchange fields, the semi-implicit drag update."""
+import math
+
+import numpy as np
+import pytest
+
+from coupler.exchange import exchange_fields, momentum_balance
+from coupler.forces import FluidForces
+from coupler.implicit_drag import implicit_drag_velocity, relaxation_time
+from coupler.interpolation import interpolate
+from coupler.mesh import CartesianMesh
+from coupler import voidfraction as vf
+
+MESH = CartesianMesh([0, 0, 0], [2e-3, 2e-3, 10e-3], [10, 10, 50])
+
+
+def test_trilinear_is_exact_for_linear_fields_and_zero_gradient_at_walls():
+    c = MESH.cell_centres
+    g = np.array([3.0, -2.0, 0.5])
+    field = np.stack([c @ g + 1.0, 2 * c[:, 0], -c[:, 2]], axis=1)
+    rng = np.random.default_rng(0)
+    lo_c, hi_c = MESH.lo + MESH.h / 2, MESH.hi - MESH.h / 2
+    x = rng.uniform(lo_c, hi_c, (3000, 3))
+    got = interpolate(MESH, field, x)
+    exact = np.stack([x @ g + 1.0, 2 * x[:, 0], -x[:, 2]], axis=1)
+    assert np.allclose(got, exact, rtol=0, atol=1e-14)
+    # within half a cell of the wall the value is that of the nearest centre along that axis
+    xw = np.array([[0.05e-3, 1.0e-3, 5.0e-3]])
+    proj = np.array([[lo_c[0], 1.0e-3, 5.0e-3]])
+    assert np.allclose(interpolate(MESH, field, xw), np.stack([proj @ g + 1.0, 2 * proj[:, 0], -proj[:, 2]], axis=1), atol=1e-14)
+    # cell method: the value of the cell
+    cells = MESH.locate(x)
+    assert np.array_equal(interpolate(MESH, field, x, method="cell"), field[cells])
+    eps = rng.uniform(0.35, 1.0, MESH.n_cells)
+    e = interpolate(MESH, eps, rng.uniform(MESH.lo, MESH.hi, (2000, 3)))
+    assert e.min() >= eps.min() and e.max() <= eps.max()
+
+
+def _random_bed(n=6000, seed=1):
+    rng = np.random.default_rng(seed)
+    x = rng.uniform(MESH.lo + 30e-6, MESH.hi - 30e-6, (n, 3))
+    r = np.full(n, 25e-6)
+    v = rng.normal(0, 1e-3, (n, 3))
+    c = MESH.cell_centres
+    u_cell = np.stack([np.sin(c[:, 2] * 400), 0.3 * c[:, 0] * 100, 0.01 + c[:, 1] * 10], axis=1)
+    return x, r, v, u_cell
+
+
+@pytest.mark.parametrize("formulation", ["PGF", "FDB"])
+def test_momentum_exchanged_exactly_with_interpolated_fluid_velocity(formulation):
+    x, r, v, u_cell = _random_bed()
+    eps_c = vf.compute(MESH, x, r, "analytic").eps
+    up = interpolate(MESH, u_cell, x)
+    ep = interpolate(MESH, eps_c, x)
+    forces = FluidForces(formulation, "di-felice", rho_f=1.2, mu=1.8e-5).compute(
+        2 * r, v, up, ep, gradp=np.zeros_like(v))
+    cells = MESH.locate(x)
+    ex = exchange_fields(MESH.cell_volumes, cells, forces.beta, v, up, u_cell)
+    assert momentum_balance(ex, MESH.cell_volumes, u_cell, forces.drag) < 1e-12
+    # definitions: Ksl V = sum beta, Us = beta-weighted mean velocity, in one populated cell
+    c0 = cells[0]
+    sel = cells == c0
+    assert ex.Ksl[c0] * MESH.cell_volume == pytest.approx(forces.beta[sel].sum(), rel=1e-14)
+    assert np.allclose(ex.Us[c0], (forces.beta[sel, None] * v[sel]).sum(0) / forces.beta[sel].sum(), rtol=1e-13)
+    # with the cell value of u the explicit remainder vanishes
+    ex2 = exchange_fields(MESH.cell_volumes, cells, forces.beta, v, u_cell[cells], u_cell)
+    assert np.all(ex2.f == 0.0)
+
+
+def test_exchange_is_deterministic_and_refuses_negative_beta():
+    x, r, v, u_cell = _random_bed(seed=3)
+    cells = MESH.locate(x)
+    beta = np.full(len(x), 1e-6)
+    a = exchange_fields(MESH.cell_volumes, cells, beta, v, u_cell[cells], u_cell)
+    b = exchange_fields(MESH.cell_volumes, cells, beta, v, u_cell[cells], u_cell)
+    assert np.array_equal(a.Ksl, b.Ksl) and np.array_equal(a.Us, b.Us)
+    with pytest.raises(ValueError, match="beta"):
+        exchange_fields(MESH.cell_volumes, cells, -beta, v, u_cell[cells], u_cell)
+
+
+def test_semi_implicit_drag_stable_for_tau_far_below_dt_and_first_order_otherwise():
+    m, beta, g = 1e-9, 1e-5, -9.81
+    tau = m / beta
+    u = np.array([[0.0, 0.0, 0.02]])
+    f_other = np.array([[0.0, 0.0, m * g]])
+    vt = u[0, 2] + m * g / beta
+    # tau_p = dt / 100: one step lands within (tau/dt) of the terminal velocity, never overshoots
+    v = np.zeros((1, 3))
+    for _ in range(20):
+        v = implicit_drag_velocity(v, 100 * tau, [m], f_other, [beta], u)
+        assert abs(v[0, 2] - vt) <= abs(vt) * 0.011
+    assert v[0, 2] == pytest.approx(vt, rel=1e-12)
+    assert relaxation_time([m], [beta])[0] == pytest.approx(tau)
+    # tau_p >> dt: error against the exact exponential halves when dt halves
+    errs = []
+    for k in (50, 100):
+        dt, v = tau / k, np.zeros((1, 3))
+        for _ in range(k):
+            v = implicit_drag_velocity(v, dt, [m], f_other, [beta], u)
+        errs.append(abs(v[0, 2] - vt * (1 - math.exp(-1))))
+    assert errs[1] / errs[0] == pytest.approx(0.5, abs=0.03)
