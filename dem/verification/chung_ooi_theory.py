@@ -1,0 +1,188 @@
+"""Analytic references for the Chung & Ooi (2011) impact benchmarks (pure numpy/scipy).
+
+Nothing here imports the engine: these are the answers the engine is checked against.
+
+- `hertz_impact`: Hertz's elastic impact (peak overlap, peak force, contact duration).
+- `rigid_impact`: the rigid-body impulse solution of an oblique impact of two spheres (or a
+  sphere and a fixed wall) with spin, Coulomb friction and a normal restitution coefficient:
+  gross sliding throughout when the initial slip exceeds what the friction impulse can stop,
+  otherwise the contact point sticks (rigid stick: zero final slip).
+- `psi`: Thornton's normalised slip Psi = 2 s / (mu (1 + e) V_n) (s: tangential velocity of
+  the contact point of body 1 relative to body 2, along the initial slip direction). For solid
+  spheres gross sliding gives exactly Psi2 = Psi1 - 7 (the friction impulse mu (1+e) m* V_n
+  changes the slip by 3.5 mu (1+e) V_n, since m* (1/m1 + 1/m2 + R1^2/I1 + R2^2/I2) = 3.5).
+- `no_slip_ratio`: the small-angle limit. As Psi1 -> 0 the Coulomb limit is never
+  reached (the start of a contact sticks when kappa (1+e) Psi1 / 2 < 1, kappa = 4 G*/E*) and
+  Mindlin-Deresiewicz reduces to the incremental no-slip spring dT = 8 G* a ds (Mindlin
+  1949; Maw, Barber & Fawcett 1976: the initial slope of their Psi2(Psi1) curve). The
+  tangential problem is then linear in the slip, so Psi2 = r Psi1 with r from one
+  integration of the coupled Hertz / no-slip equations (scipy DOP853, rtol 1e-10). r depends
+  only on kappa, e and the mass ratio m*/m_t = 3.5; for solid spheres with nu = 0.2-0.4 the
+  tangential oscillation runs about 1.7 times faster than the normal one and ends close to a
+  full period, so r is near +1 (0.955 for nu = 0.3, e = 1): at very small angles the contact
+  point keeps its direction. Reversal (Psi2 < 0) belongs to the microslip range below the
+  gross-sliding limit, where sliding ends with Psi2 = Psi1 - 7 < 0.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy.integrate import solve_ivp
+from scipy.optimize import brentq
+from scipy.special import gamma as _gamma
+
+#: t_c = HERTZ_DURATION_FACTOR * alpha_max / v for a Hertz impact at approach speed v:
+#: 2 * int_0^1 (1 - x^(5/2))^(-1/2) dx = 0.8 B(2/5, 1/2) = 2.94328...
+HERTZ_DURATION_FACTOR = 0.8 * _gamma(0.4) * _gamma(0.5) / _gamma(0.9)
+
+
+def shear_modulus(E: float, nu: float) -> float:
+    """G = E / (2 (1 + nu)) [Pa]."""
+    return E / (2.0 * (1.0 + nu))
+
+
+def pair_moduli(E1: float, nu1: float, E2: float, nu2: float) -> tuple[float, float]:
+    """(E*, G*) [Pa] of two elastic bodies; E2 = math.inf is a rigid body.
+
+    1/E* = (1-nu1^2)/E1 + (1-nu2^2)/E2 and 1/G* = (2-nu1)/G1 + (2-nu2)/G2 (Mindlin's
+    convention, in which the no-slip tangential stiffness is 8 G* a).
+    """
+    inv_e = (1.0 - nu1 ** 2) / E1
+    inv_g = (2.0 - nu1) / shear_modulus(E1, nu1)
+    if math.isfinite(E2):
+        inv_e += (1.0 - nu2 ** 2) / E2
+        inv_g += (2.0 - nu2) / shear_modulus(E2, nu2)
+    return 1.0 / inv_e, 1.0 / inv_g
+
+
+def sphere_mass(radius: float, density: float) -> float:
+    """m = 4/3 pi R^3 rho [kg]."""
+    return 4.0 / 3.0 * math.pi * radius ** 3 * density
+
+
+def reduced(a: float, b: float) -> float:
+    """a b / (a + b), with b = inf giving a (a wall: R* = R, m* = m)."""
+    return a if not math.isfinite(b) else a * b / (a + b)
+
+
+def hertz_impact(E_star: float, R_star: float, m_star: float, v: float) -> dict:
+    """Elastic Hertz impact at normal approach speed v [m/s].
+
+    Returns ``alpha_max`` [m] = (15 m* v^2 / (16 E* R*^(1/2)))^(2/5), ``force_max`` [N] =
+    4/3 E* R*^(1/2) alpha_max^(3/2), ``duration`` [s] = 2.94328 alpha_max / v.
+    """
+    if min(E_star, R_star, m_star, v) <= 0.0:
+        raise ValueError("hertz_impact: E*, R*, m* and v must all be > 0")
+    alpha_max = (15.0 * m_star * v ** 2 / (16.0 * E_star * math.sqrt(R_star))) ** 0.4
+    force_max = 4.0 / 3.0 * E_star * math.sqrt(R_star) * alpha_max ** 1.5
+    return {"alpha_max": alpha_max, "force_max": force_max,
+            "duration": HERTZ_DURATION_FACTOR * alpha_max / v}
+
+
+def rigid_impact(n, m1, I1, R1, v1, w1, m2, I2, R2, v2, w2, e, mu) -> dict:
+    """Rigid-body oblique impact of sphere 1 on sphere 2 (m2 = inf: a fixed wall).
+
+    n: unit normal from 1 to 2 (3,); m [kg], I [kg m^2], R [m] (centre to contact point),
+    v [m/s] and w [rad/s] (3,) vectors; e normal restitution, mu Coulomb friction.
+    Returns the post-impact ``v1, w1, v2, w2`` and ``sliding`` (True: gross sliding
+    throughout, tangential impulse = mu * normal impulse), ``slip0``/``slip1`` (3,) [m/s]
+    the tangential contact-point velocity of 1 relative to 2 before and after, and ``vn``
+    [m/s] the normal approach speed.
+    """
+    n = np.asarray(n, float) / np.linalg.norm(n)
+    v1, w1, v2, w2 = (np.asarray(a, float) for a in (v1, w1, v2, w2))
+    r1 = R1 * n
+    r2 = -R2 * n if math.isfinite(R2) else np.zeros(3)   # a wall: its velocity is 0
+    inv_m = 1.0 / m1 + (1.0 / m2 if math.isfinite(m2) else 0.0)
+    inv_mt = inv_m + R1 ** 2 / I1 + (R2 ** 2 / I2 if math.isfinite(I2 * R2) else 0.0)
+    vc = (v1 + np.cross(w1, r1)) - (v2 + np.cross(w2, r2))
+    vn = float(vc @ n)
+    if vn <= 0.0:
+        raise ValueError(f"rigid_impact: bodies separate (approach speed {vn} m/s <= 0)")
+    slip = vc - vn * n
+    s = float(np.linalg.norm(slip))
+    jn = (1.0 + e) * vn / inv_m
+    sliding = s * 1.0 > mu * jn * inv_mt
+    jt = mu * jn if sliding else s / inv_mt
+    t_hat = slip / s if s > 0.0 else np.zeros(3)
+    J = -jn * n - jt * t_hat                       # impulse on body 1
+    out = {"v1": v1 + J / m1, "w1": w1 + np.cross(r1, J) / I1,
+           "v2": v2 - (J / m2 if math.isfinite(m2) else 0.0),
+           "w2": w2 - (np.cross(r2, J) / I2 if math.isfinite(I2) else 0.0),
+           "sliding": bool(sliding), "slip0": slip, "vn": vn}
+    vc1 = (out["v1"] + np.cross(out["w1"], r1)) - (out["v2"] + np.cross(out["w2"], r2))
+    out["slip1"] = vc1 - float(vc1 @ n) * n
+    return out
+
+
+def psi(slip, slip0, vn: float, e: float, mu: float) -> float:
+    """Thornton's normalised slip 2 (slip . t0) / (mu (1 + e) vn), t0 = slip0 / |slip0|."""
+    slip0 = np.asarray(slip0, float)
+    t0 = slip0 / np.linalg.norm(slip0)
+    return 2.0 * float(np.asarray(slip, float) @ t0) / (mu * (1.0 + e) * vn)
+
+
+def gross_sliding_psi1(e: float, mu: float) -> float:
+    """The rigid-body sliding limit in Psi: 7 for solid spheres (tan theta = 3.5 mu (1+e))."""
+    return 7.0
+
+
+# --- normal damping of Thornton, Cummins & Cleary (2013) for the no-slip reference --------
+# F = F_el + 2 gamma sqrt(m* k) v_n, k = 2 E* sqrt(R* alpha), total force clipped at >= 0.
+# gamma is found here by root finding on the restitution of the integrated impact (not from
+# the paper's polynomial fit), so the reference hits the target e exactly.
+
+def _impact_rhs(Es, Gs, Rs, ms, mt, gam):
+    def rhs(t, y):
+        alpha, vn, s, T = y                        # overlap, approach speed, slip, tang. force
+        ap = max(alpha, 0.0)
+        a = math.sqrt(Rs * ap)
+        fel = 4.0 / 3.0 * Es * a * ap
+        fn = fel + 2.0 * gam * math.sqrt(ms * 2.0 * Es * a) * vn
+        fn = max(fn, 0.0)
+        return [vn, -fn / ms, -T / mt, 8.0 * Gs * a * s]
+    return rhs
+
+
+def _integrate_impact(Es, Gs, Rs, ms, mt, gam, vn0, s0):
+    rhs = _impact_rhs(Es, Gs, Rs, ms, mt, gam)
+    t_end = 4.0 * hertz_impact(Es, Rs, ms, vn0)["duration"]
+
+    def leave(t, y):
+        return y[0]
+    leave.terminal, leave.direction = True, -1
+    sol = solve_ivp(rhs, (0.0, t_end), [0.0, vn0, s0, 0.0], method="DOP853", rtol=1e-10,
+                    atol=[1e-14 * vn0 * t_end, 1e-14 * vn0, 1e-14 * (abs(s0) + vn0),
+                          1e-14 * mt * (abs(s0) + vn0) / t_end],
+                    events=leave, first_step=t_end * 1e-7)
+    if not sol.t_events[0].size:
+        return None                                # over-damped: the sphere never leaves
+    return sol.y_events[0][0]
+
+
+def thornton_gamma(e: float, Es: float, Rs: float, ms: float, vn0: float = 1.0) -> float:
+    """Damping ratio gamma that gives restitution e with the Thornton (2013) damping form."""
+    if not 0.0 < e <= 1.0:
+        raise ValueError(f"restitution must be in (0, 1], got {e}")
+    if e == 1.0:
+        return 0.0
+
+    def err(g):
+        y = _integrate_impact(Es, 1.0, Rs, ms, 1.0, g, vn0, 0.0)
+        return (0.0 if y is None else -y[1] / vn0) - e
+    return brentq(err, 1e-9, 3.0, xtol=1e-13)
+
+
+def no_slip_ratio(E_star: float, G_star: float, R_star: float, m_star: float, m_t: float,
+                  vn: float, e: float = 1.0) -> float:
+    """r = Psi2 / Psi1 for Psi1 -> 0 (no-slip Mindlin spring, Hertz normal force).
+
+    m_t [kg]: tangential effective mass, 1/m_t = 1/m1 + 1/m2 + R1^2/I1 + R2^2/I2 (2/7 m for a
+    solid sphere on a wall). For e < 1 the normal force carries the Thornton (2013) damping.
+    """
+    gam = thornton_gamma(e, E_star, R_star, m_star, vn)
+    y = _integrate_impact(E_star, G_star, R_star, m_star, m_t, gam, vn, 1.0)
+    if y is None:
+        raise RuntimeError("no-slip reference: the contact did not end")
+    return float(y[2])
