@@ -1,0 +1,199 @@
+"""File bridge: the solver runs as a child process; messages are binary files in
+``<case>/<bridgeDir>/`` (default ``bridge``), written as ``name.tmp`` and renamed.
+
+  hello.<rank>        solver -> here, once: int64[7 + nLocal] header and cell addressing,
+                      float64[2] (deltaT [s], rho [kg/m^3])
+  in.<step>           here -> solver: int64[4] (magic, step, nCells, stop flag),
+                      float64 eps[n] Ksl[n] Us[3n] f[3n] in global cell order
+  out.<step>.<rank>   solver -> here: int64[4] (magic, step, nLocal, nProcs),
+                      float64[4] (time, p_in, p_out, dp), U[3m] p[m] gradp[3m] divTau[3m]
+                      for the rank's m cells in its local order
+
+Each side removes nothing it did not consume: this side deletes ``in.<step>`` once
+the answer to it has arrived and every ``out`` file it has read.
+"""
+from __future__ import annotations
+
+import os
+import shutil
+import subprocess
+from pathlib import Path
+
+import numpy as np
+
+from ._wait import Poller
+from .base import Bridge, BridgeError, log_has_fatal, log_tail
+from .foamcase import foam_env, get_entry, solver_path
+
+MAGIC = 0x31424644  # "DFB1"
+HELLO_INTS = 7
+
+
+def parse_hello(ints: np.ndarray, reals: np.ndarray) -> dict:
+    """Decode a hello message (int64 header + addressing, float64 [deltaT, rho])."""
+    if ints.size < HELLO_INTS or ints[0] != MAGIC:
+        raise BridgeError("malformed hello message from the solver")
+    n_local = int(ints[3])
+    return {"nprocs": int(ints[1]), "rank": int(ints[2]), "n_local": n_local, "n_global": int(ints[4]),
+            "pid": int(ints[5]), "formulation": "PGF" if ints[6] == 0 else "FDB",
+            "cells": ints[HELLO_INTS:HELLO_INTS + n_local].astype(np.int64),
+            "dt": float(reals[0]), "rho": float(reals[1])}
+
+
+def assemble_hello(hellos: list[dict]):
+    """Check the ranks' hellos against each other; return (n_global, nprocs, dt, rho, form)."""
+    h0 = hellos[0]
+    n = h0["n_global"]
+    seen = np.zeros(n, dtype=np.int64)
+    for h in hellos:
+        if (h["n_global"], h["nprocs"], h["dt"], h["formulation"]) != \
+                (n, h0["nprocs"], h0["dt"], h0["formulation"]):
+            raise BridgeError("solver ranks disagree in their hello messages")
+        np.add.at(seen, h["cells"], 1)
+    if not (seen == 1).all():
+        raise BridgeError("the solver ranks' cell addressing does not cover every cell exactly once")
+    return n, h0["nprocs"], h0["dt"], h0["rho"], h0["formulation"]
+
+
+def unpack_fluid(body: np.ndarray, m: int) -> dict:
+    """Split a fluid message body (10*m values) into U, p, gradp, divTau."""
+    return {"U": body[:3 * m].reshape(m, 3), "p": body[3 * m:4 * m],
+            "gradp": body[4 * m:7 * m].reshape(m, 3), "divTau": body[7 * m:10 * m].reshape(m, 3)}
+
+
+class FileBridge(Bridge):
+    """Start ``demfoamSolver -bridge file`` on a prepared case and talk through files.
+
+    case: the OpenFOAM case (meshed; decomposed when ``nprocs`` > 1).
+    nprocs: solver ranks (> 1 runs ``mpirun -np nprocs ... -parallel``).
+    dt: the particle side's coupling interval [s] (checked against the solver's deltaT).
+    timeout: seconds to wait for any one answer [s].
+    """
+
+    def __init__(self, case, *, nprocs: int = 1, dt: float | None = None, timeout: float = 60.0,
+                 solver=None, check_fields: bool = True):
+        super().__init__(dt=dt, check_fields=check_fields)
+        if int(nprocs) < 1:
+            raise ValueError(f"nprocs = {nprocs!r}: must be >= 1")
+        if not (timeout > 0):
+            raise ValueError(f"timeout = {timeout!r} s: must be > 0")
+        self.case = Path(case).resolve()
+        self.nprocs_requested = int(nprocs)
+        self.timeout = float(timeout)
+        self._solver = solver
+        self.proc = None
+        self.log = self.case / "log.demfoamSolver"
+        props = self.case / "constant" / "couplingProperties"
+        self.dir = self.case / (get_entry(props, "bridgeDir", "bridge") if props.is_file() else "bridge")
+
+    # -- helpers -------------------------------------------------------------------
+    def log_tail(self) -> str:
+        return log_tail([self.log])
+
+    def _fail(self, msg: str):
+        self._kill()
+        raise BridgeError(f"{msg}\n{self.log_tail()}")
+
+    def _alive(self):
+        if self.proc is not None and self.proc.poll() is not None:
+            return f"the solver exited with code {self.proc.returncode}"
+        if log_has_fatal([self.log]):
+            return "the solver stopped with a FatalError"
+        return None
+
+    def _wait_for(self, path: Path, what: str) -> None:
+        poller = Poller(self.timeout, self._alive, what, self._fail)
+        while not path.exists():
+            poller.wait()
+
+    def _kill(self):
+        if self.proc is not None and self.proc.poll() is None:
+            self.proc.kill()
+            try:
+                self.proc.wait(5)
+            except subprocess.TimeoutExpired:
+                pass
+
+    def _write(self, name: str, header: np.ndarray, body: list[np.ndarray]) -> None:
+        tmp = self.dir / (name + ".tmp")
+        with open(tmp, "wb") as fh:
+            fh.write(header.astype("<i8").tobytes())
+            for a in body:
+                fh.write(np.ascontiguousarray(a, dtype="<f8").tobytes())
+        os.replace(tmp, self.dir / name)
+
+    # -- the interface -------------------------------------------------------------
+    def start(self) -> None:
+        if self._started:
+            raise BridgeError("start() called twice")
+        exe = solver_path() if self._solver is None else Path(self._solver)
+        if self.dir.exists():
+            shutil.rmtree(self.dir)
+        self.dir.mkdir(parents=True)
+        cmd = [str(exe), "-case", str(self.case), "-bridge", "file"]
+        if self.nprocs_requested > 1:
+            cmd = ["mpirun", "-np", str(self.nprocs_requested), "--oversubscribe"] + cmd + ["-parallel"]
+        with open(self.log, "w") as fh:
+            self.proc = subprocess.Popen(cmd, stdout=fh, stderr=subprocess.STDOUT, env=foam_env(),
+                                         cwd=self.case, stdin=subprocess.DEVNULL)
+        self._started = True
+        hellos = []
+        for r in range(self.nprocs_requested):
+            path = self.dir / f"hello.{r}"
+            self._wait_for(path, f"hello from solver rank {r}")
+            raw = path.read_bytes()
+            n_local = int(np.frombuffer(raw, "<i8", count=HELLO_INTS)[3])
+            ints = np.frombuffer(raw, "<i8", count=HELLO_INTS + n_local)
+            reals = np.frombuffer(raw, "<f8", offset=8 * (HELLO_INTS + n_local), count=2)
+            hellos.append(parse_hello(ints, reals))
+        try:
+            self.n_cells, self.nprocs, self.dt, self.rho, self.formulation = assemble_hello(hellos)
+            if self.nprocs != self.nprocs_requested:
+                raise BridgeError(f"asked for {self.nprocs_requested} solver ranks, got {self.nprocs}")
+            self._check_dt(self.dt)
+        except BridgeError as exc:
+            self._fail(str(exc))
+        self._cells = [h["cells"] for h in hellos]
+
+    def _exchange(self, step: int, fields: dict) -> dict:
+        n = self.n_cells
+        for name in ("eps", "Ksl", "Us", "f"):
+            if name not in fields:  # unchecked mode: send a short file, as a broken partner would
+                fields = {k: fields[k] for k in ("eps", "Ksl", "Us", "f") if k in fields}
+                break
+        head = np.array([MAGIC, step, n, 0], dtype=np.int64)
+        self._write(f"in.{step}", head, [fields[k].ravel() for k in ("eps", "Ksl", "Us", "f") if k in fields])
+        out = {"U": np.empty((n, 3)), "p": np.empty(n), "gradp": np.empty((n, 3)), "divTau": np.empty((n, 3))}
+        for r, cells in enumerate(self._cells):
+            path = self.dir / f"out.{step}.{r}"
+            self._wait_for(path, f"step {step} from solver rank {r}")
+            raw = path.read_bytes()
+            path.unlink()
+            head = np.frombuffer(raw, "<i8", count=4)
+            m = cells.size
+            if head[0] != MAGIC or head[1] != step or head[2] != m or len(raw) != 64 + 80 * m:
+                self._fail(f"malformed solver message {path.name}")
+            scal = np.frombuffer(raw, "<f8", offset=32, count=4)
+            part = unpack_fluid(np.frombuffer(raw, "<f8", offset=64, count=10 * m), m)
+            for k, v in part.items():
+                out[k][cells] = v
+        (self.dir / f"in.{step}").unlink(missing_ok=True)
+        out.update(time=float(scal[0]), p_in=float(scal[1]), p_out=float(scal[2]), dp=float(scal[3]),
+                   step=step)
+        return out
+
+    def _close(self) -> None:
+        if self.proc is None or self.proc.poll() is not None:
+            return
+        self._write(f"in.{self._next_step}", np.array([MAGIC, self._next_step, self.n_cells, 1]), [])
+        try:
+            self.proc.wait(self.timeout)
+        except subprocess.TimeoutExpired:
+            self._kill()
+            raise BridgeError(f"the solver did not stop within {self.timeout} s\n{self.log_tail()}")
+        if self.proc.returncode != 0:
+            raise BridgeError(f"the solver exited with code {self.proc.returncode}\n{self.log_tail()}")
+
+    def _abort(self) -> None:
+        super()._abort()
+        self._kill()

@@ -1,0 +1,187 @@
+"""MPI bridge: the solver is started with MPI_Comm_spawn (``MPI.COMM_SELF.Spawn``),
+serial or ``-parallel`` on a decomposed case, and every solver rank exchanges its own
+cells with this process over the intercommunicator.
+
+Messages (float64 unless stated; tags as in coupler/solver/mpiTransport.H):
+  101 int64 hello header + the rank's global cell indices, 102 (deltaT, rho)
+  103 here -> rank: (step, stop, eps[m], Ksl[m], Us[3m], f[3m]) in the rank's local order
+  104 rank -> here: (step, time, p_in, p_out, dp, U[3m], p[m], gradp[3m], divTau[3m])
+Waiting uses MPI Test/Iprobe with short sleeps; the solver's pids (from the hello) and
+its logs are watched, so a dead solver is reported within a fraction of a second.
+"""
+from __future__ import annotations
+
+import os
+import shlex
+from pathlib import Path
+
+import numpy as np
+
+from ._wait import Poller
+from .base import Bridge, BridgeError, log_has_fatal, log_tail
+from .file import HELLO_INTS, assemble_hello, parse_hello, unpack_fluid
+from .foamcase import foam_env, solver_path
+
+TAG_HELLO_I, TAG_HELLO_R, TAG_IN, TAG_OUT = 101, 102, 103, 104
+
+
+def _pid_alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    # a zombie has exited
+    try:
+        with open(f"/proc/{pid}/stat") as fh:
+            return fh.read().split(")")[-1].split()[0] != "Z"
+    except OSError:
+        return False
+
+
+class MPIBridge(Bridge):
+    """Spawn ``demfoamSolver -bridge mpi`` (``nprocs`` ranks) and exchange over MPI.
+
+    case: a meshed case (decomposed when ``nprocs`` > 1); dt: the particle side's
+    coupling interval [s], checked against the solver's; timeout: seconds to wait [s].
+    Logs: ``<case>/log.demfoamSolver.mpi.<rank>``.
+    """
+
+    def __init__(self, case, *, nprocs: int = 1, dt: float | None = None, timeout: float = 60.0,
+                 solver=None, check_fields: bool = True):
+        super().__init__(dt=dt, check_fields=check_fields)
+        if int(nprocs) < 1:
+            raise ValueError(f"nprocs = {nprocs!r}: must be >= 1")
+        if not (timeout > 0):
+            raise ValueError(f"timeout = {timeout!r} s: must be > 0")
+        self.case = Path(case).resolve()
+        self.nprocs_requested = int(nprocs)
+        self.timeout = float(timeout)
+        self._solver = solver
+        self.comm = None
+        self._pids: list[int] = []
+        self.logs = [self.case / f"log.demfoamSolver.mpi.{r}" for r in range(self.nprocs_requested)]
+
+    def log_tail(self) -> str:
+        return log_tail(self.logs)
+
+    def _alive(self):
+        for pid in self._pids:
+            if not _pid_alive(pid):
+                return f"solver process {pid} has exited"
+        if log_has_fatal(self.logs):
+            return "the solver stopped with a FatalError"
+        return None
+
+    def _fail(self, msg: str):
+        self._kill()
+        raise BridgeError(f"{msg}\n{self.log_tail()}")
+
+    def _kill(self):
+        for pid in self._pids:
+            try:
+                os.kill(pid, 9)
+            except OSError:
+                pass
+        self.comm = None  # never disconnect from a dead partner: it would block
+
+    def _wait_all(self, reqs, what):
+        from mpi4py import MPI
+        poller = Poller(self.timeout, self._alive, what, self._fail)
+        while not MPI.Request.Testall(reqs):
+            poller.wait()
+
+    def start(self) -> None:
+        from mpi4py import MPI
+        if self._started:
+            raise BridgeError("start() called twice")
+        exe = solver_path() if self._solver is None else Path(self._solver)
+        for log in self.logs:
+            log.unlink(missing_ok=True)
+        env = foam_env()
+        exports = " ".join(f"{k}={shlex.quote(env[k])}" for k in
+                           ("WM_PROJECT_DIR", "WM_PROJECT", "WM_PROJECT_VERSION"))
+        par = " -parallel" if self.nprocs_requested > 1 else ""
+        log = shlex.quote(str(self.case / "log.demfoamSolver.mpi.")) + '"${OMPI_COMM_WORLD_RANK:-0}"'
+        script = (f"export {exports}; cd {shlex.quote(str(self.case))} && exec {shlex.quote(str(exe))} "
+                  f"-case {shlex.quote(str(self.case))} -bridge mpi{par} > {log} 2>&1")
+        info = MPI.Info.Create()
+        info.Set("map_by", ":OVERSUBSCRIBE")  # more solver ranks than cores is allowed
+        try:
+            self.comm = MPI.COMM_SELF.Spawn("/bin/sh", args=["-c", script], maxprocs=self.nprocs_requested,
+                                            info=info)
+        except MPI.Exception as exc:
+            raise BridgeError(f"MPI_Comm_spawn of the solver failed: {exc}") from exc
+        finally:
+            info.Free()
+        self._started = True
+        hellos = []
+        status = MPI.Status()
+        for r in range(self.nprocs_requested):
+            poller = Poller(self.timeout, self._alive, f"hello from solver rank {r}", self._fail)
+            while not self.comm.Iprobe(source=r, tag=TAG_HELLO_I, status=status):
+                poller.wait()
+            ints = np.empty(status.Get_count(MPI.INT64_T), dtype=np.int64)
+            self.comm.Recv([ints, MPI.INT64_T], source=r, tag=TAG_HELLO_I)
+            reals = np.empty(2)
+            req = self.comm.Irecv([reals, MPI.DOUBLE], source=r, tag=TAG_HELLO_R)
+            self._wait_all([req], f"hello from solver rank {r}")
+            hellos.append(parse_hello(ints, reals))
+            self._pids.append(hellos[-1]["pid"])
+        try:
+            self.n_cells, self.nprocs, self.dt, self.rho, self.formulation = assemble_hello(hellos)
+            if self.nprocs != self.nprocs_requested:
+                raise BridgeError(f"asked for {self.nprocs_requested} solver ranks, got {self.nprocs}")
+            self._check_dt(self.dt)
+        except BridgeError as exc:
+            self._fail(str(exc))
+        self._cells = [h["cells"] for h in hellos]
+        self._inbufs = [np.empty(2 + 8 * c.size) for c in self._cells]
+        self._outbufs = [np.empty(5 + 10 * c.size) for c in self._cells]
+
+    def _exchange(self, step: int, fields: dict) -> dict:
+        from mpi4py import MPI
+        n = self.n_cells
+        reqs = []
+        for r, cells in enumerate(self._cells):
+            m = cells.size
+            buf = self._inbufs[r]
+            buf[0], buf[1] = step, 0
+            buf[2:2 + m] = fields["eps"][cells]
+            buf[2 + m:2 + 2 * m] = fields["Ksl"][cells]
+            buf[2 + 2 * m:2 + 5 * m] = fields["Us"][cells].ravel()
+            buf[2 + 5 * m:2 + 8 * m] = fields["f"][cells].ravel()
+            reqs.append(self.comm.Isend([buf, MPI.DOUBLE], dest=r, tag=TAG_IN))
+            reqs.append(self.comm.Irecv([self._outbufs[r], MPI.DOUBLE], source=r, tag=TAG_OUT))
+        self._wait_all(reqs, f"step {step}")
+        out = {"U": np.empty((n, 3)), "p": np.empty(n), "gradp": np.empty((n, 3)), "divTau": np.empty((n, 3))}
+        for r, cells in enumerate(self._cells):
+            buf = self._outbufs[r]
+            if int(buf[0]) != step:
+                self._fail(f"solver rank {r} answered step {int(buf[0])}, expected {step}")
+            part = unpack_fluid(buf[5:], cells.size)
+            for k, v in part.items():
+                out[k][cells] = v
+        b = self._outbufs[0]
+        out.update(time=float(b[1]), p_in=float(b[2]), p_out=float(b[3]), dp=float(b[4]), step=step)
+        return out
+
+    def _close(self) -> None:
+        from mpi4py import MPI
+        if self.comm is None:
+            return
+        if self._alive():
+            self._fail("the solver died before close()")
+        stop = np.array([self._next_step, 1.0])
+        reqs = [self.comm.Isend([stop, MPI.DOUBLE], dest=r, tag=TAG_IN) for r in range(self.nprocs)]
+        self._wait_all(reqs, "stop message")
+        comm, self.comm = self.comm, None
+        comm.Disconnect()
+        poller = Poller(self.timeout, lambda: None, "solver exit", self._fail)
+        while any(_pid_alive(p) for p in self._pids):
+            poller.wait()
+
+    def _abort(self) -> None:
+        super()._abort()
+        self._kill()
