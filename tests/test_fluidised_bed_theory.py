@@ -32,10 +32,11 @@ def test_di_felice_exponent_peaks_at_re_31p6():
 
 
 def test_fdb_with_the_same_drag_is_eps_times_pgf():
+    # the physics notes: model B with model A's drag loses a factor eps; with drag/eps it agrees
     U = np.array([0.5e-3, 2e-3, 8e-3])
     pgf = th.di_felice_gradient(U, EPS, P, "PGF")
-    fdb = th.di_felice_gradient(U, EPS, P, "FDB")
-    np.testing.assert_allclose(fdb, EPS * pgf, rtol=1e-14)
+    np.testing.assert_allclose(th.di_felice_gradient(U, EPS, P, "FDB-same-drag"), EPS * pgf, rtol=1e-14)
+    np.testing.assert_allclose(th.di_felice_gradient(U, EPS, P, "FDB"), pgf, rtol=0)
 
 
 def test_minimum_fluidisation_meets_the_weight():

@@ -16,8 +16,10 @@ Fixed bed, two predictions:
   ``Re = rho_f d U / mu`` (``eps |u - v|`` with the interstitial ``u = U/eps`` is ``U``).
   The fluid feels the sum of the drags, ``n F`` with ``n = (1-eps)/V_p`` particles per unit
   volume. With the pressure-gradient-force formulation (PGF, "model A") the fluid momentum
-  equation carries ``-eps grad p``, so ``dP/L = n F / eps``; with fluid-density buoyancy
-  (FDB, "model B") it carries ``-grad p`` and, for the same drag law, ``dP/L = n F``.
+  equation carries ``-eps grad p``, so ``dP/L = n F / eps``. With fluid-density buoyancy
+  (FDB, "model B") it carries ``-grad p``; coupler/drag.py divides the PGF drag by eps there,
+  so ``dP/L`` is the same (``"FDB"``). Keeping the PGF drag unchanged in FDB
+  (``"FDB-same-drag"``, not what demfoam runs) would give ``dP/L = n F``, eps times less.
 
 Fluidised bed: the frictional pressure drop equals the buoyant weight of the particles per
 column area, ``dP = M g (1 - rho_f/rho_p) / A = (1-eps)(rho_p - rho_f) g H``, in either
@@ -32,7 +34,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import brentq
 
-FORMULATIONS = ("PGF", "FDB")
+FORMULATIONS = ("PGF", "FDB", "FDB-same-drag")
 
 
 @dataclass(frozen=True)
@@ -136,13 +138,14 @@ def ergun_gradient(U, eps, props: BedProperties):
 def di_felice_gradient(U, eps, props: BedProperties, formulation: str = "PGF"):
     """Fixed-bed pressure gradient dP/L [Pa/m] that the Di Felice drag implies.
 
-    ``n F / eps`` for PGF and ``n F`` for FDB (same drag law in both), n = (1-eps)/V_p.
+    ``n F / eps`` for PGF and FDB (FDB's drag is PGF's over eps), ``n F`` for
+    "FDB-same-drag"; n = (1-eps)/V_p.
     """
     _check_formulation(formulation)
     eps = _check_eps(eps)
     n_per_volume = (1.0 - eps) / props.particle_volume
     grad = n_per_volume * di_felice_particle_drag(U, eps, props)
-    return grad / eps if formulation == "PGF" else grad
+    return grad if formulation == "FDB-same-drag" else grad / eps
 
 
 def plateau_gradient(eps, props: BedProperties):

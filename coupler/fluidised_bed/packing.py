@@ -1,0 +1,163 @@
+"""The settled bed: random fill of the column, settling under gravity with no gas, and the
+measured void fraction and coordination number of the packing.
+
+How the packing is made: ``n`` spheres are placed without overlap at random (a fixed seed)
+in the lower part of the column, loose (solid fraction ``fill_solid_fraction``), at rest;
+gravity pulls them down onto the distributor and the material's own restitution and
+friction dissipate the energy, until the mean kinetic energy per particle falls below
+``settle_ke_per_particle`` or ``settle_time`` has passed. Walls: the four sides, the
+distributor and a lid at the column top, all of the wall material.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+
+def hertz_contact_time(E: float, nu: float, density: float, radius: float, v: float) -> float:
+    """Duration of a Hertz impact of two equal spheres at relative speed v [s]:
+    2.868 (m*^2 / (R* E*^2 v))^(1/5), m* = m/2, R* = R/2, E* = E / (2 (1 - nu^2))."""
+    m = density * 4.0 / 3.0 * math.pi * radius**3
+    e_star = E / (2.0 * (1.0 - nu**2))
+    return 2.868 * ((m / 2.0) ** 2 / (radius / 2.0 * e_star**2 * v)) ** 0.2
+
+
+def rayleigh_time(E: float, nu: float, density: float, radius: float) -> float:
+    """Rayleigh time pi R sqrt(rho/G) / (0.1631 nu + 0.8766) [s], G = E / (2 (1 + nu))."""
+    G = E / (2.0 * (1.0 + nu))
+    return math.pi * radius * math.sqrt(density / G) / (0.1631 * nu + 0.8766)
+
+
+def dem_timestep(settings) -> float:
+    """DEM step [s]: the Hertz contact time at the design impact speed over the wanted number
+    of steps per contact, and never above 0.2 Rayleigh times."""
+    p = settings.raw["particles"]
+    E = settings.raw["stiffness"]["E_run"]
+    d = settings.raw["dem"]
+    r = 0.5 * p["diameter"]
+    t_c = hertz_contact_time(E, p["nu"], p["density"], r, d["impact_velocity"])
+    return min(t_c / d["dt_steps_per_contact"], 0.2 * rayleigh_time(E, p["nu"], p["density"], r))
+
+
+def build_simulation(settings, x=None):
+    """A dem.Simulation of the column: materials at the run's stiffness, walls, particles at x
+    (ndarray(float, shape=(n,3)) [m]) or, with x None, a seeded random loose fill."""
+    import dem
+
+    p, w = settings.raw["particles"], settings.raw["walls"]
+    E_run = settings.raw["stiffness"]["E_run"]
+    # walls are softened in the same ratio as the particles, so the pair E* keeps its proportion
+    E_wall = w["E"] * E_run / p["E"]
+    g = settings.props.g
+    sim = dem.Simulation(gravity=(0.0, 0.0, -g), skin=settings.raw["dem"]["skin_fraction"] * p["diameter"])
+    sim.add_material(dem.Material("glass", E=E_run, nu=p["nu"], density=p["density"],
+                                  friction=p["friction"], restitution=p["restitution"]))
+    sim.add_material(dem.Material("wall", E=E_wall, nu=w["nu"], density=p["density"],
+                                  friction=w["friction"], restitution=w["restitution"]))
+    sim.set_contact("glass", "glass", law="hertz-mindlin", damping="thornton")
+    sim.set_contact("glass", "wall", law="hertz-mindlin", damping="thornton")
+    Lx, Ly, Lz = settings.column
+    sim.add_box(lo=(0.0, 0.0, 0.0), hi=(Lx, Ly, Lz), material="wall")
+    r = 0.5 * p["diameter"]
+    if x is None:
+        x = random_fill_positions(settings)
+    sim.add_particles(x=np.asarray(x, dtype=float), radius=np.full(len(x), r), material="glass")
+    sim.dt = dem_timestep(settings)
+    return sim
+
+
+def random_fill_positions(settings):
+    """Seeded, non-overlapping random centres in the lower part of the column [m]."""
+    import dem
+
+    p, pk = settings.raw["particles"], settings.raw["packing"]
+    r = 0.5 * p["diameter"]
+    Lx, Ly, Lz = settings.column
+    phi = pk["fill_solid_fraction"]
+    if not 0.0 < phi <= 0.4:
+        raise ValueError(f"packing.fill_solid_fraction must lie in (0, 0.4] for a random fill, got {phi!r}")
+    h_fill = settings.n_particles * settings.props.particle_volume / (settings.area * phi)
+    if h_fill + 2 * r > Lz:
+        raise ValueError(f"{settings.n_particles} particles at fill fraction {phi} need {h_fill:.4g} m "
+                         f"of column; it is {Lz} m high")
+    lo = (r, r, r)
+    hi = (Lx - r, Ly - r, h_fill + r)
+    return dem.insertion.random_fill(lo, hi, settings.n_particles, r, seed=int(pk["seed"]))
+
+
+def settle(sim, settings) -> dict:
+    """Run the bed under gravity until it is at rest; returns {"steps", "time", "ke_per_particle"}."""
+    import dem
+
+    pk = settings.raw["packing"]
+    max_steps = int(math.ceil(pk["settle_time"] / sim.dt))
+    steps = dem.insertion.pour_and_settle(sim, max_steps=max_steps,
+                                          ke_per_particle=pk["settle_ke_per_particle"],
+                                          check_every=max(1, min(500, max_steps // 20)))
+    n = len(sim.state.radius)
+    return {"steps": int(steps), "time": float(steps * sim.dt),
+            "ke_per_particle": float(sim.kinetic_energy() / n)}
+
+
+@dataclass(frozen=True)
+class PackingReport:
+    """Measured packing. eps_core: void fraction sampled inside the core (away from walls,
+    floor and surface by `margin`); eps_bulk = 1 - N V_p / (A H) over the whole bed;
+    height: equivalent bed height 2 <z> [m]; coordination: mean particle-particle contacts
+    per particle, over all particles and over the core particles; rattlers: fraction with no
+    contact at all."""
+
+    eps_core: float
+    eps_bulk: float
+    height: float
+    coordination_all: float
+    coordination_core: float
+    rattlers: float
+    margin: float
+
+    def as_dict(self) -> dict:
+        return dict(self.__dict__)
+
+
+def sampled_void_fraction(x, radius, lo, hi, n_per_axis: int = 60) -> float:
+    """Void fraction of the box [lo, hi] from a regular grid of sample points: the fraction of
+    points inside no sphere. x: ndarray(float, shape=(n,3)) [m], radius (n,) or scalar [m]."""
+    from scipy.spatial import cKDTree
+
+    x = np.asarray(x, dtype=float)
+    r = np.broadcast_to(np.asarray(radius, dtype=float), (len(x),))
+    if np.ptp(r) > 0:
+        raise ValueError("sampled_void_fraction supports one radius (a monodisperse bed)")
+    axes = [lo[k] + (np.arange(n_per_axis) + 0.5) * (hi[k] - lo[k]) / n_per_axis for k in range(3)]
+    pts = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 3)
+    dist, _ = cKDTree(x).query(pts, k=1)
+    return float(np.mean(dist > r[0]))
+
+
+def measure_packing(sim, settings, margin_diameters: float = 2.0) -> PackingReport:
+    """Void fraction and coordination number of the settled bed in `sim`."""
+    from .analysis import bed_height
+
+    x = np.asarray(sim.state.x)
+    r = float(sim.state.radius[0])
+    d = 2.0 * r
+    Lx, Ly, _ = settings.column
+    H = bed_height(x[:, 2])
+    m = margin_diameters * d
+    lo, hi = (m, m, m), (Lx - m, Ly - m, H - 1.5 * m)
+    if not all(h > l for l, h in zip(lo, hi)):
+        raise ValueError(f"the bed ({Lx} x {Ly} x {H:.3g} m) is too small for a core {m} m from its walls")
+    eps_core = sampled_void_fraction(x, r, lo, hi)
+    eps_bulk = 1.0 - len(x) * settings.props.particle_volume / (settings.area * H)
+    c = sim.contacts(touching_only=True)
+    pp = c["j"] >= 0
+    n = len(x)
+    z_pp = np.bincount(c["i"][pp], minlength=n) + np.bincount(c["j"][pp], minlength=n)
+    z_all = z_pp + np.bincount(c["i"][~pp], minlength=n)
+    core = np.all((x > np.array(lo)) & (x < np.array(hi)), axis=1)
+    return PackingReport(eps_core=eps_core, eps_bulk=float(eps_bulk), height=float(H),
+                         coordination_all=float(z_pp.mean()),
+                         coordination_core=float(z_pp[core].mean()) if core.any() else float("nan"),
+                         rattlers=float(np.mean(z_all == 0)), margin=float(m))

@@ -1,0 +1,72 @@
+"""The whole post-processing chain on a synthetic run whose answers are known: a dP(t)
+record built from the Di Felice fixed-bed line capped at the bed weight, a bed that holds
+its height below U_mf, and void-fraction fields with bubble cells only at high velocity."""
+import json
+
+import numpy as np
+import pytest
+
+from coupler.fluidised_bed import post
+from coupler.fluidised_bed import theory as th
+from coupler.fluidised_bed.case import cell_geometry
+from coupler.fluidised_bed.schedule import Schedule
+from coupler.fluidised_bed.settings import load_settings
+
+EPS = 0.42
+
+
+def _synthetic_run(settings):
+    props = settings.props
+    H = settings.n_particles * props.particle_volume / (settings.area * (1 - EPS))
+    weight = th.plateau_pressure_drop(settings.particle_mass, settings.area, props)
+    u_ref = th.u_mf_di_felice(EPS, props)
+    proto = settings.raw["protocol"]
+    s = Schedule(proto["factors_up"], proto["factors_down"], u_ref, proto["hold_fixed"],
+                 proto["hold_fluid"], proto["ramp"])
+    t = np.arange(1, int(s.t_end / 1e-4) + 1) * 1e-4
+    U = s.velocity(t)
+    dp_target = np.minimum(H * th.di_felice_gradient(U, EPS, props), weight)
+    dp = dp_target * (1 - np.exp(-(t % 0.01) / 1e-4) * 0)       # steady at each instant
+    rec_t = np.arange(1, int(s.t_end / 5e-4) + 1) * 5e-4
+    Ur = s.velocity(rec_t)
+    rec_h = np.where(Ur <= u_ref, H, H * (1 + 0.05 * (Ur / u_ref - 1)))
+    geo = cell_geometry(settings.column, settings.cells)
+    rec_eps = np.where(geo["z_top"][None, :] <= rec_h[:, None], 0.45, 1.0)
+    bubbly = Ur > 3.5 * u_ref
+    inbed = geo["z_top"] <= H
+    first = np.flatnonzero(inbed)[:2]                 # two in-bed cells hold a bubble
+    rec_eps[np.ix_(bubbly, first)] = 0.9
+    return s, t, dp, rec_t, rec_h, rec_eps, H, weight, u_ref, int(inbed.sum())
+
+
+def test_evaluate_recovers_the_built_in_answers(tmp_path):
+    settings = load_settings("quick")
+    s, t, dp, rec_t, rec_h, rec_eps, H, weight, u_ref, n_inbed = _synthetic_run(settings)
+    res = post.evaluate(t, dp, rec_t, rec_h, rec_eps, s, settings, packing={"eps_bulk": EPS})
+    m, r = res["metrics"], res["reference"]
+    assert m["plateau_over_weight"] == pytest.approx(1.0, rel=1e-12)
+    assert m["eps_fixed_bed"] == pytest.approx(EPS, rel=1e-12)
+    assert m["slope_over_di_felice"] == pytest.approx(1.0, rel=1e-10)
+    # the knee lies between 0.6 and 2 U_mf: the line and plateau meet at the weight
+    assert m["u_mf_measured"] == pytest.approx(weight / m["fixed_bed_slope_Pa_s_per_m"], rel=1e-12)
+    assert m["u_mf_over_di_felice"] == pytest.approx(1.0, rel=0.02)
+    assert m["max_bubble_fraction_below_umf"] == 0.0
+    h_top = H * (1 + 0.05 * (8.0 - 1))                 # the bed has expanded at 8 U_mf
+    n_top = int(np.sum(cell_geometry(settings.column, settings.cells)["z_top"] <= h_top))
+    assert n_top > n_inbed
+    assert m["min_bubble_fraction_top"] == pytest.approx(2 / n_top, rel=1e-12)
+    paths = post.write_outputs(res, tmp_path, t, dp, rec_t, rec_eps, s, settings)
+    summary = json.loads(paths["summary"].read_text())
+    assert summary["metrics"]["plateau_over_weight"] == pytest.approx(1.0, rel=1e-12)
+    assert {"pressure_drop", "bed_expansion", "bubbles", "eps_slice_8"} <= set(paths)
+    text = post.summary_text(res)
+    assert f"{m['u_mf_measured'] * 1e3:7.3f} mm/s" in text
+
+
+def test_pressure_log_drops_the_gas_column_and_restart_duplicates(tmp_path):
+    log = tmp_path / "pressureDrop.dat"
+    log.write_text("# time p_in p_out dp\n0.1 5 0 5\n0.2 6 0 6\n0.3 7 0 7\n"
+                   "# restart from 0.2\n0.3 8 0 8\n0.4 9 0 9\n")
+    t, dp = post.read_pressure_log(log, rho_f=1.205, g=9.81, height=0.01)
+    np.testing.assert_allclose(t, [0.1, 0.2, 0.3, 0.4])
+    np.testing.assert_allclose(dp, np.array([5, 6, 8, 9]) - 1.205 * 9.81 * 0.01, rtol=1e-14)
