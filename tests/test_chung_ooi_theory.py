@@ -105,4 +105,4 @@ def test_no_slip_ratio_is_scale_invariant():
     r_pair = th.no_slip_ratio(Es2, Gs2, 0.5 * R, m, m / 3.5, 0.02, 0.5)
     assert Es2 == pytest.approx(Es / 2) and Gs2 == pytest.approx(Gs / 2)
     assert r_pair == pytest.approx(r_wall, rel=1e-6)
-    assert 0.5 < r_wall < 1.5
+    assert 0.0 < r_wall < 1.0

@@ -32,9 +32,17 @@ MATERIALS = {
 RIGID = (1.0e25, 0.30, 1.0)
 
 #: Thornton's normalised incident slip values swept in tests 5-8 (and reached in test 4 via
-#: the angles): 0.05 probes the no-slip limit, 1-6.5 the microslip regime, >= 7 gross sliding.
-PSI1_SWEEP = (0.05, 0.5, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 6.5, 7.5, 9.0, 12.0, 20.0)
-PSI1_QUICK = (0.05, 2.0, 4.0, 6.0, 6.5, 7.5, 12.0)
+#: the angles): 0.002 probes the no-slip limit (which is approached as Psi1^(2/3): 0.5 % off at
+#: 0.002, 5 % at 0.05), 0.5-6.5 the microslip regime, >= 7 sliding, >= 14 (twice the limit)
+#: the "large angles" where the rigid-body gross-sliding solution is asserted.
+PSI1_SWEEP = (0.002, 0.5, 1.0, 2.0, 3.0, 4.0, 5.0, 5.5, 6.0, 6.5, 7.5, 9.0, 12.0, 14.0, 20.0,
+              30.0, 50.0)
+PSI1_QUICK = (0.002, 2.0, 4.0, 5.5, 6.5, 9.0, 14.0, 30.0)
+#: Psi1 from which the rigid-body gross-sliding answer must hold to 2 %. With a damped normal
+#: force the first instants of a contact stick (the damping force ~ a^(1/2) v_n dominates
+#: the spring force at first touch), so sliding is never complete and the friction impulse
+#: approaches mu J_n only as Psi1 grows: about 2 % short at Psi1 = 7.5 for e = 0.5.
+PSI1_LARGE = 14.0
 
 TESTS = {
     # 1: two identical spheres, head-on, elastic; each moves at 10 m/s towards the other
@@ -48,9 +56,9 @@ TESTS = {
     # 4: oblique impact on a rigid plane at a constant speed, varying incident angle
     4: {"materials": ("al-oxide", "al-alloy"), "radius": 0.0025, "speed": 3.9,
         "friction": 0.092, "restitution": 0.98,
-        "angles": (0.25, 5.0, 10.0, 15.0, 20.0, 25.0, 28.0, 30.0, 35.0, 40.0, 45.0, 50.0,
+        "angles": (0.01, 5.0, 10.0, 15.0, 20.0, 25.0, 28.0, 30.0, 35.0, 40.0, 45.0, 50.0,
                    55.0, 60.0, 65.0, 70.0, 75.0, 80.0, 85.0),
-        "angles_quick": (0.25, 15.0, 25.0, 28.0, 30.0, 40.0, 60.0, 85.0)},
+        "angles_quick": (0.01, 15.0, 25.0, 28.0, 30.0, 40.0, 55.0, 70.0, 85.0)},
     # 5: oblique impact on a rigid plane, constant normal speed, varying tangential speed
     5: {"materials": ("steel", "polyethylene"), "radius": 1.0e-5, "normal_speed": 5.0,
         "friction": 0.3, "restitution": 1.0},

@@ -123,39 +123,39 @@ def psi(slip, slip0, vn: float, e: float, mu: float) -> float:
     return 2.0 * float(np.asarray(slip, float) @ t0) / (mu * (1.0 + e) * vn)
 
 
-def gross_sliding_psi1(e: float, mu: float) -> float:
-    """The rigid-body sliding limit in Psi: 7 for solid spheres (tan theta = 3.5 mu (1+e))."""
-    return 7.0
-
-
 # --- normal damping of Thornton, Cummins & Cleary (2013) for the no-slip reference --------
 # F = F_el + 2 gamma sqrt(m* k) v_n, k = 2 E* sqrt(R* alpha), total force clipped at >= 0.
 # gamma is found here by root finding on the restitution of the integrated impact (not from
-# the paper's polynomial fit), so the reference hits the target e exactly.
+# the paper's polynomial fit), so the reference hits the target e exactly. With damping the
+# total force falls to zero before the overlap does (the sphere then leaves at constant
+# speed); from that instant no tangential force can act (|T| <= mu N = 0), so the contact is
+# over for the tangential problem too: the integration ends at the first zero of the total
+# normal force during restitution (for e = 1 that is the end of the overlap).
 
 def _impact_rhs(Es, Gs, Rs, ms, mt, gam):
+    def normal_force(y):
+        ap = max(y[0], 0.0)
+        a = math.sqrt(Rs * ap)
+        return 4.0 / 3.0 * Es * a * ap + 2.0 * gam * math.sqrt(ms * 2.0 * Es * a) * y[1], a
+
     def rhs(t, y):
         alpha, vn, s, T = y                        # overlap, approach speed, slip, tang. force
-        ap = max(alpha, 0.0)
-        a = math.sqrt(Rs * ap)
-        fel = 4.0 / 3.0 * Es * a * ap
-        fn = fel + 2.0 * gam * math.sqrt(ms * 2.0 * Es * a) * vn
-        fn = max(fn, 0.0)
-        return [vn, -fn / ms, -T / mt, 8.0 * Gs * a * s]
-    return rhs
+        fn, a = normal_force(y)
+        return [vn, -max(fn, 0.0) / ms, -T / mt, 8.0 * Gs * a * s]
+    return rhs, normal_force
 
 
 def _integrate_impact(Es, Gs, Rs, ms, mt, gam, vn0, s0):
-    rhs = _impact_rhs(Es, Gs, Rs, ms, mt, gam)
+    rhs, normal_force = _impact_rhs(Es, Gs, Rs, ms, mt, gam)
     t_end = 4.0 * hertz_impact(Es, Rs, ms, vn0)["duration"]
 
-    def leave(t, y):
-        return y[0]
-    leave.terminal, leave.direction = True, -1
+    def released(t, y):                            # total normal force reaches zero
+        return normal_force(y)[0] if y[1] < 0.0 else 1.0
+    released.terminal, released.direction = True, -1
     sol = solve_ivp(rhs, (0.0, t_end), [0.0, vn0, s0, 0.0], method="DOP853", rtol=1e-10,
                     atol=[1e-14 * vn0 * t_end, 1e-14 * vn0, 1e-14 * (abs(s0) + vn0),
                           1e-14 * mt * (abs(s0) + vn0) / t_end],
-                    events=leave, first_step=t_end * 1e-7)
+                    events=released, first_step=t_end * 1e-7)
     if not sol.t_events[0].size:
         return None                                # over-damped: the sphere never leaves
     return sol.y_events[0][0]
