@@ -26,7 +26,7 @@ void Foam::checkParticleFields
     const vectorField& Us,
     const vectorField& f,
     const labelUList& globalCells,
-    const string& where
+    const std::string& where
 )
 {
     forAll(eps, i)
@@ -34,7 +34,7 @@ void Foam::checkParticleFields
         if (!(eps[i] > 0 && eps[i] <= 1))
         {
             FatalErrorInFunction
-                << "field 'eps' (" << where << ") = " << eps[i]
+                << "field 'eps' (" << where.c_str() << ") = " << eps[i]
                 << " in cell " << globalCells[i]
                 << ": the fluid volume fraction must be in (0, 1]"
                 << exit(FatalError);
@@ -42,7 +42,7 @@ void Foam::checkParticleFields
         if (!(Ksl[i] >= 0) || !std::isfinite(Ksl[i]))
         {
             FatalErrorInFunction
-                << "field 'Ksl' (" << where << ") = " << Ksl[i]
+                << "field 'Ksl' (" << where.c_str() << ") = " << Ksl[i]
                 << " kg/m^3/s in cell " << globalCells[i]
                 << ": the exchange coefficient must be finite and >= 0"
                 << exit(FatalError);
@@ -50,14 +50,14 @@ void Foam::checkParticleFields
         if (!finiteVec(Us[i]))
         {
             FatalErrorInFunction
-                << "field 'Us' (" << where << ") = " << Us[i]
+                << "field 'Us' (" << where.c_str() << ") = " << Us[i]
                 << " in cell " << globalCells[i] << ": must be finite"
                 << exit(FatalError);
         }
         if (!finiteVec(f[i]))
         {
             FatalErrorInFunction
-                << "field 'f' (" << where << ") = " << f[i]
+                << "field 'f' (" << where.c_str() << ") = " << f[i]
                 << " in cell " << globalCells[i] << ": must be finite"
                 << exit(FatalError);
         }

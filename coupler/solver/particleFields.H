@@ -13,7 +13,7 @@ Description
 
 #include "scalarField.H"
 #include "vectorField.H"
-#include "string.H"
+#include <string>
 #include "labelList.H"
 #include "word.H"
 
@@ -28,7 +28,7 @@ void checkParticleFields
     const vectorField& Us,
     const vectorField& f,
     const labelUList& globalCells,
-    const string& where
+    const std::string& where
 );
 
 } // End namespace Foam
