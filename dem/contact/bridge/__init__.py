@@ -1,0 +1,1 @@
+"""bridge-slot contact laws, one file per law (see docs/contact-laws.md)."""

@@ -1,0 +1,224 @@
+"""Pendular liquid bridge (Lian, Thornton & Adams 1993; Adams & Perchard 1985).
+
+A bridge of liquid volume V (pair parameter ``bridge_volume`` [m^3]) forms when the normal law
+reports first touch and lives until the surface gap S exceeds the rupture distance
+S_c = (1 + 0.5 theta) V^(1/3) (``contact_angle`` theta [rad]). Meanwhile it adds to the normal
+force (positive = repulsive):
+
+- capillary, attractive: F_c = pi gamma rho2 (rho1 + rho2)/rho1 (``surface_tension`` gamma
+  [N/m]) from the toroidal meniscus (Fisher 1926) of volume V at gap max(S, 0), solved here for
+  the half-filling angle phi1 (Illinois false position on the volume, warm-started from the
+  last step; for unequal spheres the second angle comes from equal neck radii by bisection;
+  a wall is R2 = inf);
+- viscous: F_v = 6 pi eta R*^2 v_n / max(S, S_min) (``viscosity`` eta [Pa s]), v_n > 0 on
+  approach. The lubrication force diverges as S -> 0; real surfaces touch at their asperities,
+  so the gap is floored at ``bridge_min_gap`` S_min [m], by default 1e-3 of the pair's mean R*
+  (a typical asperity height of smooth beads; give the measured roughness when known). The
+  same floor applies while the solids overlap.
+
+It works on top of any normal law or alone (``normal="none"``: no solid force, touching when
+the spheres overlap). The liquid is accounted per bridge: :func:`liquid_in_bridges` sums V over
+the live bridges of a simulation. History: lb_on (1 while the bridge exists), lb_phi (phi1).
+"""
+import math
+
+import numpy as np
+
+from dem.contact.registry import ContactLaw, register
+
+
+def lb_omc(phi):
+    """1 - cos(phi) without cancellation."""
+    s = math.sin(0.5 * phi)
+    return 2.0 * s * s
+
+
+def lb_half(z, rho1, rho2):
+    """integral_0^z (rho1 + rho2 - sqrt(rho1^2 - t^2))^2 dt [m^3]."""
+    c = rho1 + rho2
+    w2 = rho1 * rho1 - z * z
+    w = math.sqrt(w2) if w2 > 0.0 else 0.0
+    q = z / rho1
+    if q > 1.0:
+        q = 1.0
+    return (c * c + rho1 * rho1) * z - z * z * z / 3.0 - c * (z * w + rho1 * rho1 * math.asin(q))
+
+
+def lb_cap(R, phi):
+    hh = R * lb_omc(phi)
+    return math.pi * hh * hh * (3.0 * R - hh) / 3.0
+
+
+def lb_rho(phi1, phi2, S, R1, R2, th):
+    """rho1 and the neck radius seen from sphere 1 and from sphere 2 (finite R2)."""
+    rho1 = (S + R1 * lb_omc(phi1) + R2 * lb_omc(phi2)) / (math.cos(phi1 + th) + math.cos(phi2 + th))
+    ra = R1 * math.sin(phi1) - (1.0 - math.sin(phi1 + th)) * rho1
+    rb = R2 * math.sin(phi2) - (1.0 - math.sin(phi2 + th)) * rho1
+    return rho1, ra, rb
+
+
+def lb_volume(phi1, S, R1, R2, th):
+    """(volume [m^3], rho1, rho2) of the toroidal bridge with filling angle phi1 on sphere 1."""
+    if math.isinf(R2):
+        rho1 = (S + R1 * lb_omc(phi1)) / (math.cos(phi1 + th) + math.cos(th))
+        rho2 = R1 * math.sin(phi1) - (1.0 - math.sin(phi1 + th)) * rho1
+        v2 = math.pi * lb_half(rho1 * math.cos(th), rho1, rho2)
+    else:
+        if R1 == R2:
+            phi2 = phi1
+        else:
+            lo = 1e-12
+            hi = 0.5 * math.pi - th - 1e-9
+            r1, ra, rb = lb_rho(phi1, lo, S, R1, R2, th)
+            glo = ra - rb
+            for _ in range(64):
+                mid = 0.5 * (lo + hi)
+                r1, ra, rb = lb_rho(phi1, mid, S, R1, R2, th)
+                g = ra - rb
+                if (g > 0.0) == (glo > 0.0):
+                    lo = mid
+                    glo = g
+                else:
+                    hi = mid
+            phi2 = 0.5 * (lo + hi)
+        rho1, rho2, rb = lb_rho(phi1, phi2, S, R1, R2, th)
+        v2 = math.pi * lb_half(rho1 * math.cos(phi2 + th), rho1, rho2) - lb_cap(R2, phi2)
+    v1 = math.pi * lb_half(rho1 * math.cos(phi1 + th), rho1, rho2) - lb_cap(R1, phi1)
+    return v1 + v2, rho1, rho2
+
+
+def lb_solve(V, S, R1, R2, th, guess):
+    """(phi1, rho1, rho2) of the bridge of volume V at gap S; phi1 = -1 when none exists."""
+    top = 0.5 * math.pi - th - 1e-6
+    lo = 0.0
+    hi = 0.0
+    if guess > 0.0:
+        lo = 0.97 * guess
+        hi = 1.03 * guess
+        if hi > top:
+            hi = top
+        flo = lb_volume(lo, S, R1, R2, th)[0] - V
+        fhi = lb_volume(hi, S, R1, R2, th)[0] - V
+        if not (flo < 0.0 and fhi >= 0.0):
+            lo = 0.0
+    if lo == 0.0:
+        hi = 1e-4
+        fhi = lb_volume(hi, S, R1, R2, th)[0] - V
+        lo = hi
+        flo = fhi
+        while fhi < 0.0:
+            if hi >= top:
+                return -1.0, 0.0, 0.0
+            lo = hi
+            flo = fhi
+            hi = 2.0 * hi if 2.0 * hi < top else top
+            fhi = lb_volume(hi, S, R1, R2, th)[0] - V
+        if lo == hi:
+            lo = 0.5 * hi
+            flo = lb_volume(lo, S, R1, R2, th)[0] - V
+    side = 0
+    p = hi
+    for _ in range(100):
+        p = (lo * fhi - hi * flo) / (fhi - flo)
+        fp = lb_volume(p, S, R1, R2, th)[0] - V
+        if fp == 0.0 or hi - lo < 1e-14 * hi:
+            break
+        if (fp < 0.0) == (flo < 0.0):
+            lo = p
+            flo = fp
+            if side == -1:
+                fhi *= 0.5
+            side = -1
+        else:
+            hi = p
+            fhi = fp
+            if side == 1:
+                flo *= 0.5
+            side = 1
+        if abs(fp) <= 1e-13 * V:
+            break
+    vol, rho1, rho2 = lb_volume(p, S, R1, R2, th)
+    if rho2 <= 0.0 or rho1 <= 0.0:
+        return -1.0, 0.0, 0.0
+    return p, rho1, rho2
+
+
+def liquid_bridge(alpha, vn, nx, ny, nz, R1, R2, Rs, ms, dt, touching, pp, h):
+    if h[H_lb_on] == 0.0:
+        if not touching:
+            return 0.0, False
+        h[H_lb_on] = 1.0
+    S = -alpha
+    if S > pp[P_bridge_rupture]:
+        h[H_lb_on] = 0.0
+        h[H_lb_phi] = 0.0
+        return 0.0, False
+    f = 0.0
+    gam = pp[P_surface_tension]
+    if gam > 0.0:
+        phi, rho1, rho2 = lb_solve(pp[P_bridge_volume], S if S > 0.0 else 0.0, R1, R2,
+                                   pp[P_contact_angle], h[H_lb_phi])
+        if phi > 0.0:
+            h[H_lb_phi] = phi
+            f -= math.pi * gam * rho2 * (rho1 + rho2) / rho1
+    eta = pp[P_viscosity]
+    if eta > 0.0:
+        smin = pp[P_bridge_min_gap]
+        f += 6.0 * math.pi * eta * Rs * Rs * vn / (S if S > smin else smin)
+    return f, True
+
+
+def rupture_distance(volume, contact_angle):
+    """S_c = (1 + 0.5 theta) V^(1/3) [m]."""
+    return (1.0 + 0.5 * contact_angle) * volume ** (1.0 / 3.0)
+
+
+def _derive(p, ctx):
+    v = p.get("bridge_volume")
+    if v is None or not (math.isfinite(v) and v > 0.0):
+        raise ValueError(f"bridge_volume (liquid per bridge) must be a finite value > 0 m^3, got {v!r}")
+    g = p.get("surface_tension", 0.0)
+    if g is None or not (math.isfinite(g) and g >= 0.0):
+        raise ValueError(f"surface_tension must be finite and >= 0 N/m, got {g!r}")
+    th = p.get("contact_angle", 0.0)
+    if th is None or not (0.0 <= th <= math.radians(80.0)):
+        raise ValueError(f"contact_angle must be in [0, 1.396] rad (0-80 deg), got {th!r}")
+    eta = p.get("viscosity", 0.0)
+    if eta is None or not (math.isfinite(eta) and eta >= 0.0):
+        raise ValueError(f"viscosity must be finite and >= 0 Pa s, got {eta!r}")
+    out = {"bridge_rupture": rupture_distance(v, th)}
+    smin = p.get("bridge_min_gap")
+    if smin is None:
+        out["bridge_min_gap"] = 1e-3 * ctx.mean_radius
+    elif not (math.isfinite(smin) and smin > 0.0):
+        raise ValueError(f"bridge_min_gap must be finite and > 0 m, got {smin!r}")
+    return out
+
+
+def _reach(p, ctx):
+    return 1.001 * rupture_distance(p["bridge_volume"], p.get("contact_angle", 0.0))
+
+
+def liquid_in_bridges(sim) -> float:
+    """Liquid volume [m^3] held in the live bridges of ``sim`` (sum of bridge_volume)."""
+    c = sim.contacts(touching_only=False)
+    names = list(c["history_names"])
+    if "lb_on" not in names or len(c["i"]) == 0:
+        return 0.0
+    on = np.asarray(c["history"])[:, names.index("lb_on")] != 0.0
+    vol = np.asarray(c.get("bridge_volume", np.zeros(len(on))))
+    if "bridge_volume" not in c:
+        vol = np.array([sim.pair_parameter(int(i), int(j), "bridge_volume")
+                        for i, j in zip(c["i"][on], c["j"][on])])
+        return float(vol.sum())
+    return float(vol[on].sum())
+
+
+register(ContactLaw(slot="bridge", name="liquid-bridge", kernel=liquid_bridge,
+                    helpers=(lb_omc, lb_half, lb_cap, lb_rho, lb_volume, lb_solve),
+                    params=("bridge_volume", "surface_tension", "contact_angle", "viscosity",
+                            "bridge_min_gap", "bridge_rupture"),
+                    history=("lb_on", "lb_phi"),
+                    defaults={"surface_tension": 0.0, "contact_angle": 0.0, "viscosity": 0.0},
+                    derive=_derive, reach=_reach,
+                    doc="pendular liquid bridge: toroidal capillary force + viscous force"))

@@ -1,0 +1,450 @@
+"""Composes the contact kernels of one scene into a generated, numba-cached Python module.
+
+For the models (one law per slot) that a scene uses, this writes ``contact_<hash>.py`` holding
+the parameter and history index constants, the source text of the used laws (copied with
+``inspect.getsource``), one ``_model_<m>`` function per model, a ``contact_model`` dispatcher
+and the parallel pair and wall force loops. The hash covers the law modules' source, this
+file and the model list, so an edited law gets a new file and a dry elastic scene never
+compiles adhesion code. Existing files are never rewritten (numba's cache keys on the file's
+modification time). See docs/contact-laws.md.
+"""
+from __future__ import annotations
+
+import hashlib
+import importlib.util
+import inspect
+import os
+import sys
+import tempfile
+import textwrap
+from dataclasses import dataclass
+from pathlib import Path
+
+from dem.contact.registry import BUILTIN_PARAMS, ENGINE_HISTORY, SLOTS, ContactLaw, get_law
+
+TEMPLATE_VERSION = "1"
+
+
+@dataclass(frozen=True)
+class Model:
+    """One law name per slot."""
+    normal: str
+    damping: str = "none"
+    tangential: str = "none"
+    bridge: str = "none"
+
+    def laws(self) -> dict[str, ContactLaw]:
+        return {s: get_law(s, getattr(self, s)) for s in SLOTS}
+
+
+@dataclass
+class KernelModule:
+    module: object
+    models: tuple
+    param_names: tuple
+    history_names: tuple
+    path: Path
+
+    @property
+    def n_params(self) -> int:
+        return len(self.param_names)
+
+    @property
+    def width(self) -> int:
+        return len(self.history_names)
+
+    def pindex(self, name: str) -> int:
+        return self.param_names.index(name)
+
+    def hindex(self, name: str) -> int:
+        return self.history_names.index(name)
+
+
+def check_model(model: Model) -> dict[str, ContactLaw]:
+    laws = model.laws()
+    if laws["normal"].cohesive and not laws["tangential"].cohesive_ok:
+        raise ValueError(f"tangential law {model.tangential!r} is not valid behind the cohesive "
+                         f"normal law {model.normal!r}; choose a cohesive_ok tangential law")
+    seen: dict[str, str] = {}
+    for s, law in laws.items():
+        for f in law.history:
+            if f in ENGINE_HISTORY or (f in seen and seen[f] != law.name):
+                raise ValueError(f"history field {f!r} of law {law.name!r} clashes")
+            seen[f] = law.name
+    return laws
+
+
+def _union(items) -> tuple:
+    out: list = []
+    for it in items:
+        if it not in out:
+            out.append(it)
+    return tuple(out)
+
+
+def _law_functions(law: ContactLaw) -> list:
+    fns = [law.kernel, *law.helpers]
+    if law.energy is not None:
+        fns.append(law.energy)
+    if law.contact_time is not None:
+        fns.append(law.contact_time)
+    return fns
+
+
+def _kernel_dir() -> Path:
+    env = os.environ.get("DEMFOAM_KERNEL_DIR")
+    if env:
+        return Path(env)
+    repo = Path(__file__).resolve().parents[2]
+    d = repo / "build" / "kernels"
+    try:
+        d.mkdir(parents=True, exist_ok=True)
+        if os.access(d, os.W_OK):
+            return d
+    except OSError:
+        pass
+    return Path.home() / ".cache" / "demfoam" / "kernels"
+
+
+def _model_source(m: int, laws: dict[str, ContactLaw], tang_fields: tuple) -> str:
+    n, d, t, b = (laws[s] for s in SLOTS)
+    zero_t = "\n".join(f"            h[H_{f}] = 0.0" for f in tang_fields) or "            pass"
+    tc = (f"            if was == 0.0:\n                tc = {n.contact_time.__name__}(vn, Rs, ms, pp)"
+          if n.contact_time is not None else "            pass")
+    bridge = ""
+    if b.name != "none":
+        bridge = (f"    fb, alive = {b.kernel.__name__}(alpha, vn, nx, ny, nz, R1, R2, Rs, ms, dt, "
+                  f"touching, pp, h)\n    fn += fb\n")
+    energy = (f"    return {n.energy.__name__}(alpha, Rs, pp, h)" if n.energy is not None
+              else "    return 0.0")
+    return f'''
+@njit(cache=True)
+def _model_{m}(alpha, vn, dsx, dsy, dsz, nx, ny, nz, R1, R2, Rs, ms, dt, pp, h):
+    was = h[H_touched]
+    fn_el, kn, a, touching = {n.kernel.__name__}(alpha, vn, Rs, ms, pp, h)
+    tc = math.inf
+    if touching:
+        fn = {d.kernel.__name__}(fn_el, kn, a, alpha, vn, Rs, ms, pp, h)
+        ftx, fty, ftz = {t.kernel.__name__}(dsx, dsy, dsz, nx, ny, nz, fn, fn_el, a, Rs, ms, dt, pp, h)
+        if True:
+{tc}
+        h[H_touched] = 1.0
+    else:
+        fn = fn_el
+        ftx = 0.0
+        fty = 0.0
+        ftz = 0.0
+        if was != 0.0:
+{zero_t}
+            h[H_touched] = 0.0
+{bridge}    return fn, ftx, fty, ftz, tc
+
+
+@njit(cache=True)
+def _energy_{m}(alpha, Rs, pp, h):
+{energy}
+'''
+
+
+_LOOPS = '''
+@njit(cache=True)
+def contact_model(model, alpha, vn, dsx, dsy, dsz, nx, ny, nz, R1, R2, Rs, ms, dt, pp, h):
+{dispatch}
+
+
+@njit(cache=True)
+def contact_energy(model, alpha, Rs, pp, h):
+{edispatch}
+
+
+@njit(cache=True)
+def _skip(h, alpha, pp):
+    if alpha >= -pp[P_reach]:
+        return False
+    if h[H_touched] != 0.0 or STATEFUL:
+        for q in range(h.shape[0]):
+            h[q] = 0.0
+    return True
+
+
+@njit(parallel=True, cache=True)
+def pair_forces(x, v, omega, radius, mass, material, p1, p2, matpair, pair_params, pair_model,
+                hist, out, per, dt):
+    """Per-pair force buffers out[k] = (F on 1 (3), n x F_t (3), arm 1, arm 2, min t_c)."""
+    for k in prange(p1.shape[0]):
+        i = p1[k]
+        j = p2[k]
+        dx = x[i, 0] - x[j, 0]
+        dy = x[i, 1] - x[j, 1]
+        dz = x[i, 2] - x[j, 2]
+        if per[0] > 0.0:
+            dx -= per[0] * math.floor(dx / per[0] + 0.5)
+        if per[1] > 0.0:
+            dy -= per[1] * math.floor(dy / per[1] + 0.5)
+        if per[2] > 0.0:
+            dz -= per[2] * math.floor(dz / per[2] + 0.5)
+        r1 = radius[i]
+        r2 = radius[j]
+        d = math.sqrt(dx * dx + dy * dy + dz * dz)
+        alpha = r1 + r2 - d
+        mp = matpair[material[i], material[j]]
+        pp = pair_params[mp]
+        h = hist[k]
+        if _skip(h, alpha, pp) or d == 0.0:
+            for q in range(8):
+                out[k, q] = 0.0
+            continue
+        nx = dx / d
+        ny = dy / d
+        nz = dz / d
+        a1 = r1 - alpha * r1 / (r1 + r2)
+        a2 = r2 - alpha * r2 / (r1 + r2)
+        # contact-point velocity of 1 relative to 2: v1 + w1 x (-a1 n) - v2 - w2 x (a2 n)
+        w1x = omega[i, 1] * nz - omega[i, 2] * ny
+        w1y = omega[i, 2] * nx - omega[i, 0] * nz
+        w1z = omega[i, 0] * ny - omega[i, 1] * nx
+        w2x = omega[j, 1] * nz - omega[j, 2] * ny
+        w2y = omega[j, 2] * nx - omega[j, 0] * nz
+        w2z = omega[j, 0] * ny - omega[j, 1] * nx
+        vrx = v[i, 0] - v[j, 0] - a1 * w1x - a2 * w2x
+        vry = v[i, 1] - v[j, 1] - a1 * w1y - a2 * w2y
+        vrz = v[i, 2] - v[j, 2] - a1 * w1z - a2 * w2z
+        vn = -(vrx * nx + vry * ny + vrz * nz)
+        Rs = r1 * r2 / (r1 + r2)
+        ms = mass[i] * mass[j] / (mass[i] + mass[j])
+        fn, ftx, fty, ftz, tc = contact_model(pair_model[mp], alpha, vn, (vrx + vn * nx) * dt,
+                                              (vry + vn * ny) * dt, (vrz + vn * nz) * dt,
+                                              nx, ny, nz, r1, r2, Rs, ms, dt, pp, h)
+        out[k, 0] = fn * nx + ftx
+        out[k, 1] = fn * ny + fty
+        out[k, 2] = fn * nz + ftz
+        out[k, 3] = ny * ftz - nz * fty
+        out[k, 4] = nz * ftx - nx * ftz
+        out[k, 5] = nx * fty - ny * ftx
+        out[k, 6] = a1
+        out[k, 7] = a2
+        if tc < out[k, 8]:
+            out[k, 8] = tc
+
+
+@njit(parallel=True, cache=True)
+def wall_forces(x, v, omega, radius, mass, material, wp, ww, wall_point, wall_normal, wall_vel,
+                wall_mat, matpair, pair_params, pair_model, hist, out, dt):
+    """Particle-wall force buffers, same layout as pair_forces (arm 2 = 0)."""
+    for k in prange(wp.shape[0]):
+        i = wp[k]
+        w = ww[k]
+        nx = wall_normal[w, 0]
+        ny = wall_normal[w, 1]
+        nz = wall_normal[w, 2]
+        d = ((x[i, 0] - wall_point[w, 0]) * nx + (x[i, 1] - wall_point[w, 1]) * ny
+             + (x[i, 2] - wall_point[w, 2]) * nz)
+        r1 = radius[i]
+        alpha = r1 - d
+        mp = matpair[material[i], wall_mat[w]]
+        pp = pair_params[mp]
+        h = hist[k]
+        if _skip(h, alpha, pp):
+            for q in range(8):
+                out[k, q] = 0.0
+            continue
+        a1 = d
+        w1x = omega[i, 1] * nz - omega[i, 2] * ny
+        w1y = omega[i, 2] * nx - omega[i, 0] * nz
+        w1z = omega[i, 0] * ny - omega[i, 1] * nx
+        vrx = v[i, 0] - wall_vel[w, 0] - a1 * w1x
+        vry = v[i, 1] - wall_vel[w, 1] - a1 * w1y
+        vrz = v[i, 2] - wall_vel[w, 2] - a1 * w1z
+        vn = -(vrx * nx + vry * ny + vrz * nz)
+        fn, ftx, fty, ftz, tc = contact_model(pair_model[mp], alpha, vn, (vrx + vn * nx) * dt,
+                                              (vry + vn * ny) * dt, (vrz + vn * nz) * dt,
+                                              nx, ny, nz, r1, math.inf, r1, mass[i], dt, pp, h)
+        out[k, 0] = fn * nx + ftx
+        out[k, 1] = fn * ny + fty
+        out[k, 2] = fn * nz + ftz
+        out[k, 3] = ny * ftz - nz * fty
+        out[k, 4] = nz * ftx - nx * ftz
+        out[k, 5] = nx * fty - ny * ftx
+        out[k, 6] = a1
+        out[k, 7] = 0.0
+        if tc < out[k, 8]:
+            out[k, 8] = tc
+
+
+@njit(cache=True)
+def advance(nsteps, stage, split, x, v, omega, force, torque, radius, mass, inertia, material,
+            beta, u, has_drag, ext, gravity, dt, x_build, lo, per, disp2, limit, wall_travel,
+            wall_speed, p1, p2, matpair, pair_params, pair_model, hist, out, ptr, idx,
+            wp, ww, wall_point, wall_normal, wall_vel, wall_mat, whist, wout, wptr):
+    """Velocity-Verlet steps until nsteps are done or the neighbour list must be rebuilt.
+
+    stage 0 starts a step, stage 1 resumes one after a rebuild (drift already done).
+    Returns (steps completed, code): code 1 = rebuild needed (re-enter with stage 1), code 2 =
+    forces computed but the second kick left to the caller (split, for force callbacks)."""
+    h = 0.5 * dt
+    done = 0
+    while done < nsteps:
+        if stage == 0:
+            d2 = kick_drift(x, v, omega, force, torque, mass, inertia, beta, u, has_drag, h, dt,
+                            x_build, lo, per, disp2)
+            for w in range(wall_point.shape[0]):
+                for a in range(3):
+                    wall_point[w, a] += dt * wall_vel[w, a]
+            wall_travel[0] += dt * wall_speed
+            if math.sqrt(d2) + wall_travel[0] > limit:
+                return done, 1
+        stage = 0
+        pair_forces(x, v, omega, radius, mass, material, p1, p2, matpair, pair_params,
+                    pair_model, hist, out, per, dt)
+        wall_forces(x, v, omega, radius, mass, material, wp, ww, wall_point, wall_normal,
+                    wall_vel, wall_mat, matpair, pair_params, pair_model, whist, wout, dt)
+        if split:
+            return done, 2
+        gather_kick(force, torque, v, omega, mass, inertia, ptr, idx, out, wptr, wout, gravity,
+                    ext, beta, u, has_drag, h, True)
+        done += 1
+    return done, 0
+
+
+@njit(cache=True)
+def pair_energy(x, radius, material, p1, p2, matpair, pair_params, pair_model, hist, per):
+    """Sum of the normal elastic energies [J] of the listed pairs (serial: fixed order)."""
+    e = 0.0
+    for k in range(p1.shape[0]):
+        i = p1[k]
+        j = p2[k]
+        dx = x[i, 0] - x[j, 0]
+        dy = x[i, 1] - x[j, 1]
+        dz = x[i, 2] - x[j, 2]
+        if per[0] > 0.0:
+            dx -= per[0] * math.floor(dx / per[0] + 0.5)
+        if per[1] > 0.0:
+            dy -= per[1] * math.floor(dy / per[1] + 0.5)
+        if per[2] > 0.0:
+            dz -= per[2] * math.floor(dz / per[2] + 0.5)
+        r1 = radius[i]
+        r2 = radius[j]
+        alpha = r1 + r2 - math.sqrt(dx * dx + dy * dy + dz * dz)
+        mp = matpair[material[i], material[j]]
+        e += contact_energy(pair_model[mp], alpha, r1 * r2 / (r1 + r2), pair_params[mp], hist[k])
+    return e
+
+
+@njit(cache=True)
+def wall_energy(x, radius, material, wp, ww, wall_point, wall_normal, wall_mat, matpair,
+                pair_params, pair_model, hist):
+    e = 0.0
+    for k in range(wp.shape[0]):
+        i = wp[k]
+        w = ww[k]
+        d = ((x[i, 0] - wall_point[w, 0]) * wall_normal[w, 0]
+             + (x[i, 1] - wall_point[w, 1]) * wall_normal[w, 1]
+             + (x[i, 2] - wall_point[w, 2]) * wall_normal[w, 2])
+        mp = matpair[material[i], wall_mat[w]]
+        e += contact_energy(pair_model[mp], radius[i] - d, radius[i], pair_params[mp], hist[k])
+    return e
+'''
+
+_HEADER = '''"""Generated by dem/contact/compose.py - do not edit. Models: {models}."""
+import math
+
+import numpy as np
+from numba import njit, prange
+
+from dem.kernels.integrate import gather_kick, kick_drift
+
+TINY = 1e-300
+STATEFUL = {stateful}
+{pconst}
+{hconst}
+
+
+@njit(cache=True)
+def tangent_project(vx, vy, vz, nx, ny, nz):
+    """v without its component along n, rescaled to |v| (turns a spring into the new plane)."""
+    vv = vx * vx + vy * vy + vz * vz
+    if vv == 0.0:
+        return 0.0, 0.0, 0.0
+    c = vx * nx + vy * ny + vz * nz
+    px = vx - c * nx
+    py = vy - c * ny
+    pz = vz - c * nz
+    pp = px * px + py * py + pz * pz
+    if pp <= TINY:
+        return 0.0, 0.0, 0.0
+    f = math.sqrt(vv / pp)
+    return px * f, py * f, pz * f
+'''
+
+_cache: dict[tuple, KernelModule] = {}
+
+
+def build(models: list[Model]) -> KernelModule:
+    """Generate (or reuse) and import the kernel module for ``models`` (order matters)."""
+    models = tuple(models)
+    if models in _cache:
+        return _cache[models]
+    all_laws = [check_model(m) for m in models]
+    used: list[ContactLaw] = _union(law for laws in all_laws for law in laws.values())
+    params = _union([*BUILTIN_PARAMS, *(p for law in used for p in law.params)])
+    tang_fields = _union(f for law in used if law.slot == "tangential" for f in law.history)
+    hist = _union([*ENGINE_HISTORY, *(f for law in used for f in law.history)])
+    stateful = any(law.history for law in used if law.slot != "tangential")
+    names: dict[str, str] = {}
+    chunks = []
+    h = hashlib.sha256()
+    h.update(TEMPLATE_VERSION.encode())
+    h.update(Path(__file__).read_bytes())
+    h.update((Path(__file__).resolve().parents[1] / "kernels" / "integrate.py").read_bytes())
+    for law in used:
+        h.update(inspect.getsource(sys.modules[law.kernel.__module__]).encode())
+        for fn in _law_functions(law):
+            if fn.__name__ in names and names[fn.__name__] != law.name:
+                raise ValueError(f"kernel function name {fn.__name__!r} used by two laws "
+                                 f"({names[fn.__name__]!r}, {law.name!r}); prefix it")
+            if fn.__name__ in names:
+                continue
+            names[fn.__name__] = law.name
+            chunks.append("@njit(cache=True)\n" + textwrap.dedent(inspect.getsource(fn)))
+    desc = [f"{m.normal}/{m.damping}/{m.tangential}/{m.bridge}" for m in models]
+    h.update(repr(desc).encode())
+    digest = h.hexdigest()[:16]
+    pconst = "\n".join(f"P_{p} = {i}" for i, p in enumerate(params))
+    hconst = "\n".join(f"H_{f} = {i}" for i, f in enumerate(hist))
+    parts = [_HEADER.format(models=", ".join(desc), stateful=stateful, pconst=pconst,
+                            hconst=hconst)]
+    parts += ["\n" + c for c in chunks]
+    for m, laws in enumerate(all_laws):
+        parts.append(_model_source(m, laws, tang_fields))
+    dispatch = "\n".join(
+        f"    {'if' if m == 0 else 'elif'} model == {m}:\n"
+        f"        return _model_{m}(alpha, vn, dsx, dsy, dsz, nx, ny, nz, R1, R2, Rs, ms, dt, pp, h)"
+        for m in range(len(models) - 1))
+    last = len(models) - 1
+    tail = f"    return _model_{last}(alpha, vn, dsx, dsy, dsz, nx, ny, nz, R1, R2, Rs, ms, dt, pp, h)"
+    edispatch = "\n".join(
+        f"    {'if' if m == 0 else 'elif'} model == {m}:\n        return _energy_{m}(alpha, Rs, pp, h)"
+        for m in range(len(models) - 1))
+    etail = f"    return _energy_{last}(alpha, Rs, pp, h)"
+    parts.append(_LOOPS.replace("{dispatch}", (dispatch + "\n" if dispatch else "") + tail)
+                 .replace("{edispatch}", (edispatch + "\n" if edispatch else "") + etail))
+    source = "".join(parts)
+    d = _kernel_dir()
+    d.mkdir(parents=True, exist_ok=True)
+    path = d / f"contact_{digest}.py"
+    if not path.exists():
+        fd, tmp = tempfile.mkstemp(dir=d, suffix=".tmp")
+        with os.fdopen(fd, "w") as f:
+            f.write(source)
+        os.replace(tmp, path)
+    modname = f"demfoam_contact_{digest}"
+    if modname in sys.modules:
+        mod = sys.modules[modname]
+    else:
+        spec = importlib.util.spec_from_file_location(modname, path)
+        mod = importlib.util.module_from_spec(spec)
+        sys.modules[modname] = mod
+        spec.loader.exec_module(mod)
+    km = KernelModule(mod, models, params, hist, path)
+    _cache[models] = km
+    return km

@@ -1,0 +1,1 @@
+"""damping-slot contact laws, one file per law (see docs/contact-laws.md)."""

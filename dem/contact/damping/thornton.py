@@ -1,0 +1,32 @@
+"""Thornton, Cummins & Cleary (2013) restitution damping for Hertz-type normal laws.
+
+F_d = 2 gamma sqrt(m* k_n) v_n with k_n the normal tangent stiffness (2 E* a for Hertz);
+the total normal force is clipped at >= 0. gamma(e) is the paper's polynomial for
+e <= 0.95 and a numerical inversion of the damped Hertz impact above (where the polynomial
+drifts: it gives e = 0.972 for a target of 0.98). Accuracy of the continuous model (an exact
+integration of the scaled impact, dem/contact/damping/_restitution.py): the polynomial
+gives e within 0.5 % of its target for 0.2 <= e <= 0.95 (measured by tests/test_dem_laws.py);
+the inversion is exact to 1e-9. The discrete error at finite dt is measured by the
+dt-convergence case.
+"""
+import math
+
+from dem.contact.damping._restitution import thornton_gamma
+from dem.contact.registry import ContactLaw, register
+
+
+def thornton_damping(fn_el, kn, a, alpha, vn, Rs, ms, pp, h):
+    f = fn_el + 2.0 * pp[P_thornton_gamma] * math.sqrt(ms * kn) * vn
+    return f if f > 0.0 else 0.0
+
+
+def _derive(p, ctx):
+    e = p.get("restitution")
+    if e is None or not 0.0 < e <= 1.0:
+        raise ValueError(f"damping 'thornton' needs restitution in (0, 1], got {e}")
+    return {"thornton_gamma": thornton_gamma(float(e))}
+
+
+register(ContactLaw(slot="damping", name="thornton", kernel=thornton_damping,
+                    params=("thornton_gamma",), derive=_derive,
+                    doc="Thornton et al. 2013 restitution damping"))

@@ -1,0 +1,31 @@
+"""Hertz (1882) normal force: N = 4/3 E* sqrt(R*) alpha^(3/2), a = sqrt(R* alpha), k_n = 2 E* a."""
+import math
+
+from dem.contact.registry import ContactLaw, register
+
+
+def hertz_normal(alpha, vn, Rs, ms, pp, h):
+    if alpha <= 0.0:
+        return 0.0, 0.0, 0.0, False
+    a = math.sqrt(Rs * alpha)
+    E = pp[P_Estar]
+    return 4.0 / 3.0 * E * a * alpha, 2.0 * E * a, a, True
+
+
+def hertz_energy(alpha, Rs, pp, h):
+    if alpha <= 0.0:
+        return 0.0
+    return 8.0 / 15.0 * pp[P_Estar] * math.sqrt(Rs) * alpha ** 2.5
+
+
+def hertz_contact_time(vn, Rs, ms, pp):
+    """Duration [s] of an elastic Hertz impact at approach speed vn: 2.868 (m*^2/(R* E*^2 v))^(1/5)."""
+    if vn <= 0.0:
+        return math.inf
+    E = pp[P_Estar]
+    return 2.868 * (ms * ms / (Rs * E * E * vn)) ** 0.2
+
+
+register(ContactLaw(slot="normal", name="hertz", kernel=hertz_normal, params=("Estar",),
+                    energy=hertz_energy, contact_time=hertz_contact_time,
+                    doc="Hertz elastic normal force"))

@@ -1,0 +1,118 @@
+"""Autoadhesive elastoplastic normal contact (after Thornton & Ning 1998).
+
+The JKR solution is the Hertzian one minus a flat punch: N = N'(a) - sqrt(8 pi Gamma E* a^3),
+alpha = alpha'(a) - sqrt(2 pi Gamma a/E*). Here the Hertzian pair (alpha', N') is replaced by
+Thornton's elastic-perfectly plastic one, parametrised by the contact radius a:
+
+- elastic (a <= a_y = pi p_y R*/(2 E*)): alpha' = a^2/R*, N' = 4 E* a^3/(3 R*) - plain JKR;
+- plastic loading (a > a_y, a beyond the largest radius a* so far): alpha' = a^2/R*,
+  N' = N_y + pi p_y (a^2 - a_y^2), N_y = 4 E* a_y^3/(3 R*);
+- unloading and reloading (a < a*): JKR with the flattened radius R_p = 4 E* a*^3/(3 N'*)
+  about alpha_p = a*^2 (1/R* - 1/R_p): alpha' = alpha_p + a^2/R_p, N' = 4 E* a^3/(3 R_p).
+
+So the unloading curve and the pull-off force 1.5 pi Gamma R_p (force control), and the
+break at alpha_p - alpha_f(R_p) with -5/9 of it (displacement control), depend on the force at
+which unloading started, as the seed's figure after Thornton & Ning (1998) shows. With
+Gamma -> 0 this is ``thornton-plastic``; with p_y -> inf it is ``jkr``.
+Parameters: ``interface_energy`` Gamma [J/m^2], ``yield_pressure`` p_y [Pa].
+History: jp_on (neck exists), jp_amax (a*), jp_rp (R_p), jp_ap (alpha_p).
+"""
+import math
+
+from dem.contact.normal.jkr import check_interface_energy, jkr_break_overlap
+from dem.contact.registry import ContactLaw, register, register_preset
+
+
+def jkrp_root(alpha, Rs, c):
+    """s = sqrt(a) on the stable branch of s^4/Rs - c s = alpha, or -1 past the break."""
+    sf = (0.25 * c * Rs) ** (1.0 / 3.0)
+    if alpha < sf * sf * sf * sf / Rs - c * sf:
+        return -1.0
+    pos = alpha if alpha > 0.0 else 0.0
+    s = 2.0 * max((Rs * pos) ** 0.25, (c * Rs) ** (1.0 / 3.0))
+    for _ in range(200):
+        s3 = s * s * s
+        fp = 4.0 * s3 / Rs - c
+        if fp <= 0.0:
+            return sf
+        step = (s3 * s / Rs - c * s - alpha) / fp
+        s -= step
+        if s < sf:
+            return sf
+        if step <= 1e-15 * s:
+            break
+    return s
+
+
+def jkr_plastic_normal(alpha, vn, Rs, ms, pp, h):
+    E = pp[P_Estar]
+    if h[H_jp_on] == 0.0:
+        if alpha <= 0.0:
+            return 0.0, 0.0, 0.0, False
+        h[H_jp_on] = 1.0
+    c = math.sqrt(2.0 * math.pi * pp[P_interface_energy] / E)
+    amax = h[H_jp_amax]
+    if amax > 0.0:
+        rp = h[H_jp_rp]
+        ap = h[H_jp_ap]
+        sm = math.sqrt(amax)
+        if alpha <= ap + amax * amax / rp - c * sm:        # on the unloading/reloading curve
+            s = jkrp_root(alpha - ap, rp, c)
+            if s < 0.0:
+                h[H_jp_on] = 0.0
+                return 0.0, 0.0, 0.0, False
+            a = s * s
+            return 4.0 * E * a * a * a / (3.0 * rp) - 2.0 * E * c * a * s, 2.0 * E * a, a, True
+    s = jkrp_root(alpha, Rs, c)              # virgin curve: alpha' = a^2/R* on both branches
+    if s < 0.0:
+        h[H_jp_on] = 0.0
+        return 0.0, 0.0, 0.0, False
+    a = s * s
+    py = pp[P_yield_pressure]
+    ay = math.pi * py * Rs / (2.0 * E)
+    if a <= ay:
+        nh = 4.0 * E * a * a * a / (3.0 * Rs)
+        kn = 2.0 * E * a
+        rp = Rs
+    else:
+        nh = 4.0 * E * ay * ay * ay / (3.0 * Rs) + math.pi * py * (a * a - ay * ay)
+        kn = math.pi * py * Rs
+        rp = 4.0 * E * a * a * a / (3.0 * nh)
+    if a > amax:
+        h[H_jp_amax] = a
+        h[H_jp_rp] = rp
+        h[H_jp_ap] = a * a * (1.0 / Rs - 1.0 / rp)
+    return nh - 2.0 * E * c * a * s, kn, a, True
+
+
+def jkr_plastic_contact_time(vn, Rs, ms, pp):
+    """min(Hertz duration at vn, half period of the plastic spring pi p_y R*) [s]."""
+    if vn <= 0.0:
+        return math.inf
+    E = pp[P_Estar]
+    t_h = 2.868 * (ms * ms / (Rs * E * E * vn)) ** 0.2
+    t_p = math.pi * math.sqrt(ms / (math.pi * pp[P_yield_pressure] * Rs))
+    return t_h if t_h < t_p else t_p
+
+
+def _derive(p, ctx):
+    check_interface_energy(p)
+    py = p.get("yield_pressure")
+    if py is None or not (py > 0.0 and math.isfinite(py)):
+        raise ValueError(f"yield_pressure (limiting contact pressure p_y) must be a finite "
+                         f"value > 0 Pa, got {py!r}")
+    return {}
+
+
+def _reach(p, ctx):
+    # a flattened contact breaks at alpha_p - alpha_f(R_p); alpha_p > 0 soon outgrows the
+    # increase of alpha_f(R_p) ~ R_p^(1/3), twice the elastic alpha_f bounds the weak-yield case
+    return 2.0 * jkr_break_overlap(p["interface_energy"], p["Estar"], ctx.radius_max)
+
+
+register(ContactLaw(slot="normal", name="jkr-plastic", kernel=jkr_plastic_normal,
+                    helpers=(jkrp_root,), params=("Estar", "interface_energy", "yield_pressure"),
+                    history=("jp_on", "jp_amax", "jp_rp", "jp_ap"), derive=_derive,
+                    reach=_reach, cohesive=True, contact_time=jkr_plastic_contact_time,
+                    doc="adhesive elastic-perfectly plastic normal contact (Thornton & Ning 1998)"))
+register_preset("jkr-plastic", normal="jkr-plastic", tangential="savkoor-briggs")

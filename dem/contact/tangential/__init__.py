@@ -1,0 +1,1 @@
+"""tangential-slot contact laws, one file per law (see docs/contact-laws.md)."""

@@ -1,0 +1,1 @@
+"""Output: VTK XML PolyData frames and ParaView series."""

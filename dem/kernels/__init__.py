@@ -1,0 +1,1 @@
+"""Numba kernels over arrays only (no objects): neighbours, integration."""

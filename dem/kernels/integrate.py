@@ -1,0 +1,107 @@
+"""Velocity-Verlet kicks and drift, and the fixed-order gather of per-pair force buffers.
+
+Half kick of length h with the implicit fluid drag beta (u - v):
+    v' = (v + h/m (F + beta u)) / (1 + h beta / m)     (backward Euler in the drag only)
+    omega' = omega + h T / I
+"""
+import math
+
+import numpy as np
+from numba import njit, prange
+
+
+@njit(parallel=True, cache=True)
+def kick_drift(x, v, omega, force, torque, mass, inertia, beta, u, has_drag, h, dt, x_build,
+               lo, per, disp2):
+    """First half kick, drift, periodic wrap; returns the largest squared displacement [m^2]
+    since the last neighbour build (periodic axes by minimum image)."""
+    n = x.shape[0]
+    for i in prange(n):
+        m = mass[i]
+        if has_drag:
+            b = beta[i]
+            den = 1.0 + h * b / m
+            for a in range(3):
+                v[i, a] = (v[i, a] + h / m * (force[i, a] + b * u[i, a])) / den
+        else:
+            for a in range(3):
+                v[i, a] += h / m * force[i, a]
+        hi = h / inertia[i]
+        d2 = 0.0
+        for a in range(3):
+            omega[i, a] += hi * torque[i, a]
+            xa = x[i, a] + dt * v[i, a]
+            L = per[a]
+            dd = xa - x_build[i, a]
+            if L > 0.0:
+                if xa < lo[a] or xa >= lo[a] + L:
+                    xa -= L * math.floor((xa - lo[a]) / L)
+                    if xa >= lo[a] + L:
+                        xa = lo[a]
+                dd -= L * math.floor(dd / L + 0.5)
+            x[i, a] = xa
+            d2 += dd * dd
+        disp2[i] = d2
+    return np.max(disp2) if n > 0 else 0.0
+
+
+@njit(parallel=True, cache=True)
+def gather_kick(force, torque, v, omega, mass, inertia, ptr, idx, out, wptr, wout, gravity,
+                ext, beta, u, has_drag, h, do_kick):
+    """Sum the pair and wall buffers of each particle in its fixed order, add gravity and the
+    external force, then (do_kick) the second half kick."""
+    n = v.shape[0]
+    for i in prange(n):
+        fx = 0.0
+        fy = 0.0
+        fz = 0.0
+        tx = 0.0
+        ty = 0.0
+        tz = 0.0
+        for q in range(ptr[i], ptr[i + 1]):
+            k = idx[q]
+            if k >= 0:
+                fx += out[k, 0]
+                fy += out[k, 1]
+                fz += out[k, 2]
+                arm = out[k, 6]
+                tx -= arm * out[k, 3]
+                ty -= arm * out[k, 4]
+                tz -= arm * out[k, 5]
+            else:
+                k = -1 - k
+                fx -= out[k, 0]
+                fy -= out[k, 1]
+                fz -= out[k, 2]
+                arm = out[k, 7]
+                tx -= arm * out[k, 3]
+                ty -= arm * out[k, 4]
+                tz -= arm * out[k, 5]
+        for k in range(wptr[i], wptr[i + 1]):
+            fx += wout[k, 0]
+            fy += wout[k, 1]
+            fz += wout[k, 2]
+            arm = wout[k, 6]
+            tx -= arm * wout[k, 3]
+            ty -= arm * wout[k, 4]
+            tz -= arm * wout[k, 5]
+        m = mass[i]
+        force[i, 0] = fx + m * gravity[0] + ext[i, 0]
+        force[i, 1] = fy + m * gravity[1] + ext[i, 1]
+        force[i, 2] = fz + m * gravity[2] + ext[i, 2]
+        torque[i, 0] = tx
+        torque[i, 1] = ty
+        torque[i, 2] = tz
+        if do_kick:
+            if has_drag:
+                b = beta[i]
+                den = 1.0 + h * b / m
+                for a in range(3):
+                    v[i, a] = (v[i, a] + h / m * (force[i, a] + b * u[i, a])) / den
+            else:
+                for a in range(3):
+                    v[i, a] += h / m * force[i, a]
+            hi = h / inertia[i]
+            omega[i, 0] += hi * tx
+            omega[i, 1] += hi * ty
+            omega[i, 2] += hi * tz

@@ -1,0 +1,218 @@
+"""Linked cells, pair search, history transfer and the per-particle incidence lists."""
+import math
+
+import numpy as np
+from numba import njit, prange
+
+
+@njit(cache=True)
+def cell_sort(x, lo, cs, nc):
+    """Cell index of every particle and a stable counting-sort permutation by cell.
+
+    x (n,3) [m]; lo (3,) [m] grid origin; cs (3,) [m] cell sizes; nc (3,) int64 cells per axis.
+    Returns (order (n,) int64: new row -> old row, cell_start (ncells+1,) int64 over the
+    sorted rows)."""
+    n = x.shape[0]
+    ncell = nc[0] * nc[1] * nc[2]
+    cell = np.empty(n, np.int64)
+    for i in range(n):
+        c = np.empty(3, np.int64)
+        for a in range(3):
+            q = int(math.floor((x[i, a] - lo[a]) / cs[a]))
+            if q < 0:
+                q = 0
+            elif q >= nc[a]:
+                q = nc[a] - 1
+            c[a] = q
+        cell[i] = (c[0] * nc[1] + c[1]) * nc[2] + c[2]
+    start = np.zeros(ncell + 1, np.int64)
+    for i in range(n):
+        start[cell[i] + 1] += 1
+    for c in range(ncell):
+        start[c + 1] += start[c]
+    fill = start[:-1].copy()
+    order = np.empty(n, np.int64)
+    for i in range(n):
+        order[fill[cell[i]]] = i
+        fill[cell[i]] += 1
+    return order, start
+
+
+@njit(cache=True)
+def _axis_cells(c, n, periodic):
+    """Distinct neighbour cell coordinates along one axis (count, c0, c1, c2)."""
+    if periodic:
+        if n == 1:
+            return 1, c, c, c
+        if n == 2:
+            return 2, c, 1 - c, c
+        return 3, (c - 1) % n, c, (c + 1) % n
+    lo = c - 1 if c > 0 else c
+    hi = c + 1 if c + 1 < n else c
+    if hi - lo == 2:
+        return 3, lo, lo + 1, hi
+    if hi - lo == 1:
+        return 2, lo, hi, hi
+    return 1, lo, lo, lo
+
+
+@njit(cache=True)
+def _pick(k, c0, c1, c2):
+    if k == 0:
+        return c0
+    if k == 1:
+        return c1
+    return c2
+
+
+@njit(parallel=True, cache=True)
+def search_pairs(x, radius, pid, cell_start, lo, cs, nc, per, cut_extra, count_only, offsets,
+                 p1, p2):
+    """Pairs i < j (rows sorted by cell) closer than r_i + r_j + cut_extra, over the 27 cells.
+
+    count_only: write the count of row i to offsets[i + 1]; else fill p1/p2 from offsets[i],
+    the particle with the smaller persistent id first. per (3,) [m]: periodic lengths (0: none)."""
+    n = x.shape[0]
+    for i in prange(n):
+        qx = min(max(int(math.floor((x[i, 0] - lo[0]) / cs[0])), 0), nc[0] - 1)
+        qy = min(max(int(math.floor((x[i, 1] - lo[1]) / cs[1])), 0), nc[1] - 1)
+        qz = min(max(int(math.floor((x[i, 2] - lo[2]) / cs[2])), 0), nc[2] - 1)
+        kx, x0, x1, x2 = _axis_cells(qx, nc[0], per[0] > 0.0)
+        ky, y0, y1, y2 = _axis_cells(qy, nc[1], per[1] > 0.0)
+        kz, z0, z1, z2 = _axis_cells(qz, nc[2], per[2] > 0.0)
+        cnt = 0
+        w = 0 if count_only else offsets[i]
+        ri = radius[i]
+        for ax in range(kx):
+            cx = _pick(ax, x0, x1, x2)
+            for ay in range(ky):
+                cy = _pick(ay, y0, y1, y2)
+                for az in range(kz):
+                    cz = _pick(az, z0, z1, z2)
+                    c = (cx * nc[1] + cy) * nc[2] + cz
+                    for j in range(max(cell_start[c], i + 1), cell_start[c + 1]):
+                        dx = x[i, 0] - x[j, 0]
+                        dy = x[i, 1] - x[j, 1]
+                        dz = x[i, 2] - x[j, 2]
+                        if per[0] > 0.0:
+                            dx -= per[0] * math.floor(dx / per[0] + 0.5)
+                        if per[1] > 0.0:
+                            dy -= per[1] * math.floor(dy / per[1] + 0.5)
+                        if per[2] > 0.0:
+                            dz -= per[2] * math.floor(dz / per[2] + 0.5)
+                        rc = ri + radius[j] + cut_extra
+                        if dx * dx + dy * dy + dz * dz < rc * rc:
+                            if not count_only:
+                                if pid[i] < pid[j]:
+                                    p1[w] = i
+                                    p2[w] = j
+                                else:
+                                    p1[w] = j
+                                    p2[w] = i
+                                w += 1
+                            cnt += 1
+        if count_only:
+            offsets[i + 1] = cnt
+
+
+@njit(parallel=True, cache=True)
+def search_walls(x, radius, wall_point, wall_normal, cut_extra, count_only, offsets, wp, ww):
+    """Particle-wall pairs with signed distance < r + cut_extra, rows by particle then wall."""
+    n = x.shape[0]
+    nw = wall_point.shape[0]
+    for i in prange(n):
+        cnt = 0
+        w = 0 if count_only else offsets[i]
+        for q in range(nw):
+            d = ((x[i, 0] - wall_point[q, 0]) * wall_normal[q, 0]
+                 + (x[i, 1] - wall_point[q, 1]) * wall_normal[q, 1]
+                 + (x[i, 2] - wall_point[q, 2]) * wall_normal[q, 2])
+            if d < radius[i] + cut_extra:
+                if not count_only:
+                    wp[w] = i
+                    ww[w] = q
+                    w += 1
+                cnt += 1
+        if count_only:
+            offsets[i + 1] = cnt
+
+
+@njit(cache=True)
+def prefix_sum(offsets):
+    for i in range(offsets.shape[0] - 1):
+        offsets[i + 1] += offsets[i]
+
+
+@njit(parallel=True, cache=True)
+def pair_keys(a, b, pid, mult, pid_b):
+    """int64 keys pid[a] * mult + (pid[b] if pid_b else b) of pairs (a, b)."""
+    keys = np.empty(a.shape[0], np.int64)
+    for k in prange(a.shape[0]):
+        keys[k] = pid[a[k]] * mult + (pid[b[k]] if pid_b else b[k])
+    return keys
+
+
+@njit(parallel=True, cache=True)
+def transfer_history(old_keys, old_hist, old_tc, new_keys, new_hist, new_tc):
+    """Copy each new pair's history row (and t_c record) from the old list, by key; zero if new."""
+    order = np.argsort(old_keys, kind="mergesort")
+    sk = old_keys[order]
+    m = sk.shape[0]
+    width = new_hist.shape[1]
+    for k in prange(new_keys.shape[0]):
+        key = new_keys[k]
+        lo = 0
+        hi = m
+        while lo < hi:
+            mid = (lo + hi) // 2
+            if sk[mid] < key:
+                lo = mid + 1
+            else:
+                hi = mid
+        if lo < m and sk[lo] == key:
+            src = order[lo]
+            for q in range(width):
+                new_hist[k, q] = old_hist[src, q]
+            new_tc[k] = old_tc[src]
+        else:
+            for q in range(width):
+                new_hist[k, q] = 0.0
+            new_tc[k] = math.inf
+
+
+@njit(cache=True)
+def incidence(n, p1, p2, pid):
+    """Per-particle list of its pairs (k for particle 1 of pair k, -1-k for particle 2), each
+    row sorted by the partner's persistent id so that force sums have a fixed order."""
+    ptr = np.zeros(n + 1, np.int64)
+    for k in range(p1.shape[0]):
+        ptr[p1[k] + 1] += 1
+        ptr[p2[k] + 1] += 1
+    for i in range(n):
+        ptr[i + 1] += ptr[i]
+    fill = ptr[:-1].copy()
+    idx = np.empty(ptr[n], np.int64)
+    for k in range(p1.shape[0]):
+        idx[fill[p1[k]]] = k
+        fill[p1[k]] += 1
+        idx[fill[p2[k]]] = -1 - k
+        fill[p2[k]] += 1
+    _sort_rows(ptr, idx, p1, p2, pid)
+    return ptr, idx
+
+
+@njit(parallel=True, cache=True)
+def _sort_rows(ptr, idx, p1, p2, pid):
+    for i in prange(ptr.shape[0] - 1):
+        for q in range(ptr[i] + 1, ptr[i + 1]):
+            e = idx[q]
+            ke = pid[p2[e]] if e >= 0 else pid[p1[-1 - e]]
+            r = q - 1
+            while r >= ptr[i]:
+                f = idx[r]
+                kf = pid[p2[f]] if f >= 0 else pid[p1[-1 - f]]
+                if kf <= ke:
+                    break
+                idx[r + 1] = f
+                r -= 1
+            idx[r + 1] = e

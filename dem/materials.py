@@ -1,0 +1,95 @@
+"""Materials and the reduced pair properties E*, G* of Hertz-Mindlin contact mechanics."""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+
+def _finite(name: str, value) -> float:
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a number, got {value!r}") from None
+    if not math.isfinite(v):
+        raise ValueError(f"{name} must be finite, got {v}")
+    return v
+
+
+@dataclass
+class Material:
+    """A particle or wall material.
+
+    name: key used by particles, walls and ``set_contact``;
+    E [Pa] > 0 Young's modulus; nu [-] in (-1, 0.5) Poisson's ratio; density [kg/m^3] > 0;
+    friction [-] >= 0 sliding friction coefficient; restitution [-] in (0, 1] or None;
+    extra: named parameters read by contact laws (e.g. ``surface_energy`` [J/m^2]).
+    """
+    name: str
+    E: float
+    nu: float
+    density: float
+    friction: float = 0.5
+    restitution: float | None = None
+    extra: dict = field(default_factory=dict)
+
+    def __init__(self, name, E, nu, density, friction=0.5, restitution=None, **extra):
+        if not isinstance(name, str) or not name:
+            raise ValueError(f"material name must be a non-empty string, got {name!r}")
+        self.name = name
+        self.E = _finite(f"{name}: E [Pa]", E)
+        if self.E <= 0:
+            raise ValueError(f"{name}: E must be > 0 Pa, got {self.E}")
+        self.nu = _finite(f"{name}: nu", nu)
+        if not -1.0 < self.nu < 0.5:
+            raise ValueError(f"{name}: nu must be in (-1, 0.5), got {self.nu}")
+        self.density = _finite(f"{name}: density [kg/m^3]", density)
+        if self.density <= 0:
+            raise ValueError(f"{name}: density must be > 0 kg/m^3, got {self.density}")
+        self.friction = _finite(f"{name}: friction", friction)
+        if self.friction < 0:
+            raise ValueError(f"{name}: friction must be >= 0, got {self.friction}")
+        if restitution is not None:
+            restitution = _finite(f"{name}: restitution", restitution)
+            if not 0.0 < restitution <= 1.0:
+                raise ValueError(f"{name}: restitution must be in (0, 1], got {restitution}")
+        self.restitution = restitution
+        self.extra = dict(extra)
+
+    @property
+    def G(self) -> float:
+        """Shear modulus [Pa] = E / (2 (1 + nu))."""
+        return self.E / (2.0 * (1.0 + self.nu))
+
+    def to_dict(self) -> dict:
+        d = {"name": self.name, "E": self.E, "nu": self.nu, "density": self.density,
+             "friction": self.friction, "restitution": self.restitution}
+        d.update(self.extra)
+        return d
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "Material":
+        return cls(**d)
+
+
+def effective_modulus(a: Material, b: Material) -> float:
+    """E* [Pa]: 1/E* = (1 - nu_a^2)/E_a + (1 - nu_b^2)/E_b."""
+    return 1.0 / ((1.0 - a.nu ** 2) / a.E + (1.0 - b.nu ** 2) / b.E)
+
+
+def effective_shear_modulus(a: Material, b: Material) -> float:
+    """G* [Pa]: 1/G* = (2 - nu_a)/G_a + (2 - nu_b)/G_b (Mindlin's, so that k_t = 8 G* a)."""
+    return 1.0 / ((2.0 - a.nu) / a.G + (2.0 - b.nu) / b.G)
+
+
+def effective_radius(r1, r2):
+    """R* [m] = r1 r2 / (r1 + r2); r2 = inf (a wall) gives r1."""
+    if r2 == math.inf:
+        return r1
+    return r1 * r2 / (r1 + r2)
+
+
+def effective_mass(m1, m2):
+    """m* [kg] = m1 m2 / (m1 + m2); m2 = inf (a wall) gives m1."""
+    if m2 == math.inf:
+        return m1
+    return m1 * m2 / (m1 + m2)

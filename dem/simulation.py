@@ -1,0 +1,752 @@
+"""Simulation: the public entry point of the DEM engine.
+
+Step order (velocity Verlet, ``Simulation.run``):
+  1. half kick  v += dt/2 F/m (implicit fluid drag, see dem/kernels/integrate.py),
+     omega += dt/2 T/I;
+  2. drift  x += dt v, periodic wrap, walls move; if the largest displacement since the last
+     neighbour build (plus the walls' travel) exceeds skin/2: rebuild (reorders rows by cell,
+     carries every pair's history by persistent ids);
+  3. forces at the new positions with the half-step velocities: pair and wall contacts,
+     gravity, external_force, force callbacks;
+  4. second half kick; step += 1; callbacks.
+"""
+from __future__ import annotations
+
+import json
+import math
+import os
+import sys
+import tempfile
+import time as _time
+import warnings
+from dataclasses import dataclass, field
+
+import numba
+import numpy as np
+
+from dem.contact import compose
+from dem.contact.params import PairContext, pair_parameters
+from dem.contact.registry import SLOTS, get_preset
+from dem.kernels import integrate as kint
+from dem.kernels import neighbours as knb
+from dem.materials import Material, effective_modulus
+from dem.state import FIELDS, State
+from dem.timestep import hertz_contact_time, rayleigh_time
+from dem.walls import PlaneWall, box_walls
+
+MIN_STEPS_PER_CONTACT = 20
+SMALL_SCENE = 512   # particles below which runs use one thread
+
+
+@dataclass
+class Stats:
+    """Run statistics. min_contact_time [s]: shortest contact duration estimated at first touch
+    of any contact (from its approach speed, by the normal law); steps_per_contact: that / dt."""
+    steps: int = 0
+    time: float = 0.0
+    rebuilds: int = 0
+    min_contact_time: float = math.inf
+    steps_per_contact: float = math.inf
+    warnings: list = field(default_factory=list)
+
+
+class Simulation:
+    """A DEM scene: materials, particles, walls, contact models; ``run`` advances it.
+
+    gravity (3,) [m/s^2]; skin [m] Verlet skin (default 0.1 mean diameter);
+    overlap_tolerance [-]: largest initial overlap accepted, as a fraction of the smaller radius.
+    """
+
+    def __init__(self, gravity=(0.0, 0.0, 0.0), skin: float | None = None,
+                 overlap_tolerance: float = 0.01):
+        g = np.asarray(gravity, float).reshape(-1)
+        if g.shape != (3,) or not np.all(np.isfinite(g)):
+            raise ValueError(f"gravity must be 3 finite numbers [m/s^2], got {gravity!r}")
+        self.gravity = g
+        if skin is not None and not (math.isfinite(skin) and skin > 0):
+            raise ValueError(f"skin must be > 0 m, got {skin}")
+        self.skin = skin
+        if not overlap_tolerance >= 0:
+            raise ValueError(f"overlap_tolerance must be >= 0, got {overlap_tolerance}")
+        self.overlap_tolerance = float(overlap_tolerance)
+        self.materials: list[Material] = []
+        self._mat_index: dict[str, int] = {}
+        self._contacts: dict[tuple, dict] = {}
+        self.walls: list[PlaneWall] = []
+        self.periodic = np.zeros(3)        # periodic length per axis [m], 0 = not periodic
+        self.periodic_lo = np.zeros(3)
+        self.state = State()
+        self.stats = Stats()
+        self._dt: float | None = None
+        self._next_pid = 0
+        self._force_callbacks: list = []
+        self._has_drag = False
+        self._prepared = False
+        self._nb = None
+        self._km = None
+        self._stage = 0
+
+    # ------------------------------------------------------------------ scene building
+    def add_material(self, material: Material) -> int:
+        if not isinstance(material, Material):
+            raise ValueError("add_material needs a dem.Material")
+        if material.name in self._mat_index:
+            raise ValueError(f"material {material.name!r} already added")
+        self._mat_index[material.name] = len(self.materials)
+        self.materials.append(material)
+        self._prepared = False
+        return self._mat_index[material.name]
+
+    def material_id(self, name: str) -> int:
+        try:
+            return self._mat_index[name]
+        except KeyError:
+            raise ValueError(f"unknown material {name!r}; add it with add_material") from None
+
+    def set_contact(self, mat_a: str, mat_b: str, law: str | None = None, *, normal=None,
+                    damping=None, tangential=None, bridge=None, **params) -> None:
+        """Contact model of a material pair; see docs/dem-api.md and docs/contact-laws.md."""
+        a, b = self.material_id(mat_a), self.material_id(mat_b)
+        slots = {"normal": None, "damping": "none", "tangential": "none", "bridge": "none"}
+        if law is not None:
+            p = get_preset(law)
+            slots = {s: getattr(p, s) for s in SLOTS}
+        for s, val in (("normal", normal), ("damping", damping), ("tangential", tangential),
+                       ("bridge", bridge)):
+            if val is not None:
+                slots[s] = val
+        if slots["normal"] is None:
+            raise ValueError("set_contact needs law= (a preset) or normal=")
+        compose.check_model(compose.Model(**slots))
+        for k, v in params.items():
+            if v is not None and not isinstance(v, (int, float)):
+                raise ValueError(f"contact parameter {k} must be a number, got {v!r}")
+        self._contacts[(min(a, b), max(a, b))] = {"slots": slots, "params": dict(params)}
+        self._prepared = False
+
+    def add_particles(self, x, radius, material: str, v=None, omega=None) -> np.ndarray:
+        """Add particles; x (n,3) [m], radius (n,) or scalar [m], v, omega (n,3). Returns pids."""
+        x = np.array(x, float, ndmin=2)
+        if x.ndim != 2 or x.shape[1] != 3:
+            raise ValueError(f"x must have shape (n, 3), got {x.shape}")
+        n = x.shape[0]
+        r = np.broadcast_to(np.asarray(radius, float), (n,)).copy()
+        if not np.all(np.isfinite(x)):
+            raise ValueError("particle positions x must be finite (no NaN/inf)")
+        if not np.all(np.isfinite(r)) or np.any(r <= 0):
+            raise ValueError(f"radius must be finite and > 0 m, got min {r.min() if n else None}")
+        mid = self.material_id(material)
+        mat = self.materials[mid]
+        vel = np.zeros((n, 3)) if v is None else np.array(np.broadcast_to(np.asarray(v, float), (n, 3)))
+        om = np.zeros((n, 3)) if omega is None else np.array(np.broadcast_to(np.asarray(omega, float), (n, 3)))
+        if not (np.all(np.isfinite(vel)) and np.all(np.isfinite(om))):
+            raise ValueError("particle velocities v and omega must be finite")
+        mass = mat.density * 4.0 / 3.0 * np.pi * r ** 3
+        pid = np.arange(self._next_pid, self._next_pid + n, dtype=np.int64)
+        self._next_pid += n
+        self.state.append(x=x, v=vel, omega=om, radius=r, mass=mass, inertia=0.4 * mass * r * r,
+                          material=np.full(n, mid, np.int32), pid=pid, x_build=x)
+        self._prepared = False
+        return pid
+
+    def add_wall(self, wall: PlaneWall) -> int:
+        self.material_id(wall.material)
+        self.walls.append(wall)
+        self._prepared = False
+        return len(self.walls) - 1
+
+    def add_box(self, lo, hi, material: str) -> list[int]:
+        """Six inward planes of the box [lo, hi] (none along periodic axes). Returns wall ids."""
+        skip = tuple(a for a in range(3) if self.periodic[a] > 0)
+        return [self.add_wall(w) for w in box_walls(lo, hi, material, skip)]
+
+    def set_periodic(self, axis: int, lo: float, hi: float) -> None:
+        if axis not in (0, 1, 2):
+            raise ValueError(f"periodic axis must be 0, 1 or 2, got {axis}")
+        if not (math.isfinite(lo) and math.isfinite(hi) and hi > lo):
+            raise ValueError(f"periodic bounds need lo < hi, got {lo}, {hi}")
+        self.periodic[axis] = hi - lo
+        self.periodic_lo[axis] = lo
+        self._prepared = False
+
+    # ------------------------------------------------------------------ time step
+    @property
+    def dt(self) -> float | None:
+        """Time step [s]."""
+        return self._dt
+
+    @dt.setter
+    def dt(self, value: float) -> None:
+        value = float(value)
+        if not (math.isfinite(value) and value > 0):
+            raise ValueError(f"dt must be > 0 s, got {value}")
+        self._dt = value
+
+    def _impact_velocity(self, impact_velocity):
+        if impact_velocity is not None:
+            if not impact_velocity > 0:
+                raise ValueError(f"impact_velocity must be > 0 m/s, got {impact_velocity}")
+            return float(impact_velocity)
+        vmax = float(np.max(np.linalg.norm(self.state.v, axis=1))) if self.state.n else 0.0
+        return max(1.0, 2.0 * vmax)
+
+    def critical_times(self, impact_velocity=None) -> tuple[float, float]:
+        """(Rayleigh time, shortest Hertz contact time) [s] over the scene's materials."""
+        if self.state.n == 0:
+            raise ValueError("no particles: add particles before choosing the time step")
+        v = self._impact_velocity(impact_velocity)
+        st = self.state
+        t_r, t_h = math.inf, math.inf
+        wall_mats = {self.material_id(w.material) for w in self.walls}
+        for m in np.unique(st.material):
+            sel = st.material == m
+            mat = self.materials[m]
+            rmin = float(st.radius[sel].min())
+            mmin = float(st.mass[sel].min())
+            t_r = min(t_r, rayleigh_time(rmin, mat.density, mat.E, mat.nu))
+            others = [(o, False) for o in np.unique(st.material)] + [(w, True) for w in wall_mats]
+            for o, is_wall in others:
+                E = effective_modulus(mat, self.materials[o])
+                if is_wall:
+                    t_h = min(t_h, hertz_contact_time(rmin, mmin, E, v))
+                else:
+                    sel2 = st.material == o
+                    r2, m2 = float(st.radius[sel2].min()), float(st.mass[sel2].min())
+                    t_h = min(t_h, hertz_contact_time(rmin * r2 / (rmin + r2),
+                                                      mmin * m2 / (mmin + m2), E, v))
+        return t_r, t_h
+
+    def set_timestep(self, fraction: float = 0.2, impact_velocity=None) -> float:
+        """dt = fraction * min(Rayleigh time, Hertz contact time at impact_velocity [m/s])."""
+        if not 0 < fraction <= 1:
+            raise ValueError(f"time-step fraction must be in (0, 1], got {fraction}")
+        self.dt = fraction * min(self.critical_times(impact_velocity))
+        return self._dt
+
+    # ------------------------------------------------------------------ coupling hooks
+    @property
+    def external_force(self) -> np.ndarray:
+        """(n,3) [N] force added to every particle each step (kept until changed)."""
+        return self.state.external_force
+
+    @external_force.setter
+    def external_force(self, value) -> None:
+        self.state.external_force[...] = value
+
+    def add_force_callback(self, fn) -> None:
+        """fn(sim) runs every step after the contact forces, before the second half kick."""
+        self._force_callbacks.append(fn)
+
+    def set_fluid_drag(self, beta, u_fluid) -> None:
+        """Implicit drag beta (u - v): beta (n,) [kg/s] >= 0, u_fluid (n,3) [m/s]."""
+        beta = np.broadcast_to(np.asarray(beta, float), (self.state.n,))
+        u = np.broadcast_to(np.asarray(u_fluid, float), (self.state.n, 3))
+        if not np.all(np.isfinite(beta)) or np.any(beta < 0):
+            raise ValueError("drag beta must be finite and >= 0 kg/s")
+        if not np.all(np.isfinite(u)):
+            raise ValueError("u_fluid must be finite")
+        self.state.drag_beta[...] = beta
+        self.state.u_fluid[...] = u
+        self._has_drag = True
+
+    def clear_fluid_drag(self) -> None:
+        self.state.drag_beta[...] = 0.0
+        self.state.u_fluid[...] = 0.0
+        self._has_drag = False
+
+    def drag_force(self) -> np.ndarray:
+        """beta (u - v) [N] (n,3) at the current velocities."""
+        return self.state.drag_beta[:, None] * (self.state.u_fluid - self.state.v)
+
+    # ------------------------------------------------------------------ set-up
+    def _pair_spec(self, a: int, b: int) -> dict:
+        spec = self._contacts.get((min(a, b), max(a, b)))
+        if spec is not None:
+            return spec
+        ea, eb = self.materials[a].restitution, self.materials[b].restitution
+        es = [e for e in (ea, eb) if e is not None]
+        damp = "thornton" if es and min(es) < 1.0 else "none"
+        slots = {s: getattr(get_preset("hertz-mindlin"), s) for s in SLOTS}
+        slots["damping"] = damp
+        return {"slots": slots, "params": {}}
+
+    def _pair_params(self, a: int, b: int, is_wall: bool, laws: dict, params: dict) -> dict:
+        st = self.state
+        sa = st.material == a
+        ra, mass_a = float(st.radius[sa].mean()), float(st.mass[sa].mean())
+        if is_wall:
+            rs, ms = ra, mass_a
+        else:
+            sb = st.material == b
+            rb, mass_b = float(st.radius[sb].mean()), float(st.mass[sb].mean())
+            rs, ms = ra * rb / (ra + rb), mass_a * mass_b / (mass_a + mass_b)
+        ctx = PairContext(self.materials[a], self.materials[b], is_wall, rs, ms,
+                          float(st.radius.max()))
+        return pair_parameters(laws, params, ctx)
+
+    def _setup_contacts(self) -> None:
+        nm = len(self.materials)
+        pmats = sorted(set(int(m) for m in np.unique(self.state.material)))
+        wmats = sorted(set(self.material_id(w.material) for w in self.walls))
+        used = []
+        for i, a in enumerate(pmats):
+            for b in pmats[i:]:
+                used.append((a, b, False))
+        for a in pmats:
+            for w in wmats:
+                used.append((a, w, True))
+        models, entries = [], []
+        for a, b, is_wall in used:
+            spec = self._pair_spec(a, b)
+            model = compose.Model(**spec["slots"])
+            if model not in models:
+                models.append(model)
+            entries.append((a, b, is_wall, model, spec))
+        km = compose.build(models)
+        # pair rows: one per unordered material pair; a wall pair uses the wall material as b
+        matpair = np.zeros((nm, nm), np.int32)
+        rows, row_model, names = [], [], {}
+        for a, b, is_wall, model, spec in entries:
+            key = (min(a, b), max(a, b))
+            if key in names:
+                continue
+            laws = compose.check_model(model)
+            p = self._pair_params(a, b, is_wall, laws, spec["params"])
+            row = np.zeros(km.n_params)
+            for k, name in enumerate(km.param_names):
+                val = p.get(name)
+                row[k] = 0.0 if val is None else float(val)
+            names[key] = len(rows)
+            matpair[a, b] = matpair[b, a] = len(rows)
+            rows.append(row)
+            row_model.append(km.models.index(model))
+        if not rows:
+            rows, row_model = [np.zeros(km.n_params)], [0]
+        self._km = km
+        self._matpair = matpair
+        self._pair_params_arr = np.ascontiguousarray(np.array(rows))
+        self._pair_model = np.array(row_model, np.int32)
+        self._reach_max = float(self._pair_params_arr[:, km.pindex("reach")].max())
+
+    def _wall_arrays(self):
+        nw = len(self.walls)
+        self._wall_point = np.array([w.point for w in self.walls], float).reshape(nw, 3)
+        self._wall_normal = np.array([w.normal for w in self.walls], float).reshape(nw, 3)
+        self._wall_vel = np.array([w.velocity for w in self.walls], float).reshape(nw, 3)
+        self._wall_mat = np.array([self.material_id(w.material) for w in self.walls],
+                                  np.int32).reshape(nw)
+        self._wall_speed = float(np.linalg.norm(self._wall_vel, axis=1).max()) if nw else 0.0
+
+    def _validate(self) -> None:
+        st = self.state
+        if st.n == 0:
+            raise ValueError("no particles in the simulation")
+        for name in ("x", "v", "omega", "external_force"):
+            if not np.all(np.isfinite(getattr(st, name))):
+                raise ValueError(f"particle {name} must be finite (found NaN/inf)")
+        if np.any(~np.isfinite(st.radius)) or np.any(st.radius <= 0):
+            raise ValueError("radius must be finite and > 0 m")
+        if self._dt is None:
+            raise ValueError("dt is not set: call sim.set_timestep(fraction) or set sim.dt [s]")
+        if self.skin is None:
+            self.skin = 0.2 * float(st.radius.mean())
+        _, t_h = self.critical_times()
+        if self._dt > 0.5 * t_h:
+            raise ValueError(f"dt = {self._dt:.3g} s resolves no contact: the shortest Hertz "
+                             f"contact time is {t_h:.3g} s; dt must be < {0.5 * t_h:.3g} s "
+                             "(aim for < 1/20 of it)")
+
+    def _prepare(self) -> None:
+        if self._prepared:
+            return
+        self._validate()
+        self._setup_contacts()
+        self._wall_arrays()
+        rc = 2.0 * float(self.state.radius.max()) + self.skin + self._reach_max
+        for a in range(3):
+            L = self.periodic[a]
+            if L > 0:
+                if L <= 2.0 * rc:
+                    raise ValueError(f"periodic length along axis {a} ({L} m) must exceed twice "
+                                     f"the neighbour cut-off ({2 * rc} m)")
+                xa = self.state.x[:, a]
+                xa -= L * np.floor((xa - self.periodic_lo[a]) / L)
+        fresh = self._nb is None
+        if fresh:
+            self._nb = _empty_lists(self._km.width)
+        elif self._nb["hist"].shape[1] != self._km.width:
+            self._remap_history()
+        self._rebuild()
+        if fresh:
+            self._check_overlaps()
+        self._initial_forces()
+        self._prepared = True
+
+    def _remap_history(self) -> None:
+        # the set of laws changed (set_contact after a run): keep fields by name
+        old_names = self._nb["hist_names"]
+        for key in ("hist", "whist"):
+            old = self._nb[key]
+            new = np.zeros((old.shape[0], self._km.width))
+            for q, name in enumerate(self._km.history_names):
+                if name in old_names:
+                    new[:, q] = old[:, old_names.index(name)]
+            self._nb[key] = new
+
+    def _check_overlaps(self) -> None:
+        nb, st = self._nb, self.state
+        tol = self.overlap_tolerance
+        if nb["p1"].size:
+            d = self._pair_vectors()[1]
+            r1, r2 = st.radius[nb["p1"]], st.radius[nb["p2"]]
+            rel = (r1 + r2 - d) / np.minimum(r1, r2)
+            if rel.max() > tol:
+                k = int(rel.argmax())
+                raise ValueError(f"initial overlap of particles {st.pid[nb['p1'][k]]} and "
+                                 f"{st.pid[nb['p2'][k]]} is {rel[k]:.3g} of the smaller radius; "
+                                 f"allowed <= overlap_tolerance = {tol}")
+        if nb["wp"].size:
+            dw = self._wall_distances()
+            rel = (st.radius[nb["wp"]] - dw) / st.radius[nb["wp"]]
+            if rel.max() > tol:
+                k = int(rel.argmax())
+                raise ValueError(f"initial overlap of particle {st.pid[nb['wp'][k]]} with wall "
+                                 f"{nb['ww'][k]} is {rel[k]:.3g} of its radius; allowed <= "
+                                 f"overlap_tolerance = {tol}")
+
+    def _pair_vectors(self):
+        nb, x = self._nb, self.state.x
+        dx = x[nb["p1"]] - x[nb["p2"]]
+        for a in range(3):
+            L = self.periodic[a]
+            if L > 0:
+                dx[:, a] -= L * np.floor(dx[:, a] / L + 0.5)
+        d = np.sqrt(np.einsum("ij,ij->i", dx, dx))
+        return dx, d
+
+    def _wall_distances(self):
+        nb, x = self._nb, self.state.x
+        return np.einsum("ij,ij->i", x[nb["wp"]] - self._wall_point[nb["ww"]],
+                         self._wall_normal[nb["ww"]])
+
+    # ------------------------------------------------------------------ neighbour list
+    def _fold_contact_time(self) -> None:
+        nb = self._nb
+        for key in ("out", "wout"):
+            if nb[key].shape[0]:
+                self.stats.min_contact_time = min(self.stats.min_contact_time,
+                                                  float(nb[key][:, 8].min()))
+
+    def _rebuild(self) -> None:
+        st, nb = self.state, self._nb
+        self._fold_contact_time()
+        n = st.n
+        mult = np.int64(self._next_pid)
+        old_keys = knb.pair_keys(nb["p1"], nb["p2"], st.pid, mult, True)
+        nw = max(len(self.walls), 1)
+        old_wkeys = knb.pair_keys(nb["wp"], nb["ww"], st.pid, np.int64(nw), False)
+        cut_extra = self.skin + self._reach_max
+        cs0 = 2.0 * float(st.radius.max()) + cut_extra
+        lo, cs, Ls = np.empty(3), np.empty(3), np.empty(3)
+        nc = np.empty(3, np.int64)
+        for a in range(3):
+            if self.periodic[a] > 0:
+                lo[a], Ls[a] = self.periodic_lo[a], self.periodic[a]
+            else:
+                lo[a] = float(st.x[:, a].min())
+                Ls[a] = float(st.x[:, a].max()) - lo[a]
+            nc[a] = max(1, int(Ls[a] // cs0))
+        while nc.prod() > max(8 * n, 27):
+            shrink = [a for a in range(3) if self.periodic[a] == 0 and nc[a] > 1]
+            if not shrink:
+                break
+            for a in shrink:
+                nc[a] = max(1, nc[a] // 2)
+        for a in range(3):
+            cs[a] = Ls[a] / nc[a] if nc[a] > 1 else max(Ls[a], cs0) * (1.0 + 1e-12) + 1e-300
+        order, cell_start = knb.cell_sort(st.x, lo, cs, nc)
+        st.permute(order)
+        offsets = np.zeros(n + 1, np.int64)
+        knb.search_pairs(st.x, st.radius, st.pid, cell_start, lo, cs, nc, self.periodic,
+                         cut_extra, True, offsets, nb["p1"], nb["p2"])
+        knb.prefix_sum(offsets)
+        P = int(offsets[n])
+        p1 = np.empty(P, np.int32)
+        p2 = np.empty(P, np.int32)
+        knb.search_pairs(st.x, st.radius, st.pid, cell_start, lo, cs, nc, self.periodic,
+                         cut_extra, False, offsets, p1, p2)
+        width = self._km.width
+        hist = np.empty((P, width))
+        out = np.zeros((P, 9))
+        tc = np.empty(P)
+        knb.transfer_history(old_keys, nb["hist"], nb["out"][:, 8].copy(),
+                             knb.pair_keys(p1, p2, st.pid, mult, True), hist, tc)
+        out[:, 8] = tc
+        ptr, idx = knb.incidence(n, p1, p2, st.pid)
+        woff = np.zeros(n + 1, np.int64)
+        knb.search_walls(st.x, st.radius, self._wall_point, self._wall_normal, cut_extra, True,
+                         woff, nb["wp"], nb["ww"])
+        knb.prefix_sum(woff)
+        W = int(woff[n])
+        wp = np.empty(W, np.int32)
+        ww = np.empty(W, np.int32)
+        knb.search_walls(st.x, st.radius, self._wall_point, self._wall_normal, cut_extra, False,
+                         woff, wp, ww)
+        whist = np.empty((W, width))
+        wout = np.zeros((W, 9))
+        wtc = np.empty(W)
+        knb.transfer_history(old_wkeys, nb["whist"], nb["wout"][:, 8].copy(),
+                             knb.pair_keys(wp, ww, st.pid, np.int64(nw), False), whist, wtc)
+        wout[:, 8] = wtc
+        nb.update(p1=p1, p2=p2, hist=hist, out=out, ptr=ptr, idx=idx, wp=wp, ww=ww,
+                  whist=whist, wout=wout, wptr=woff, hist_names=self._km.history_names)
+        st.x_build[...] = st.x
+        self._wall_travel = np.zeros(1)
+        self._disp2 = np.empty(n)
+        self.stats.rebuilds += 1
+
+    # ------------------------------------------------------------------ stepping
+    def _args(self):
+        st, nb = self.state, self._nb
+        return (st.x, st.v, st.omega, st.force, st.torque, st.radius, st.mass, st.inertia,
+                st.material, st.drag_beta, st.u_fluid, self._has_drag, st.external_force,
+                self.gravity, self._dt, st.x_build, self.periodic_lo, self.periodic,
+                self._disp2, 0.5 * self.skin, self._wall_travel, self._wall_speed,
+                nb["p1"], nb["p2"], self._matpair, self._pair_params_arr, self._pair_model,
+                nb["hist"], nb["out"], nb["ptr"], nb["idx"], nb["wp"], nb["ww"],
+                self._wall_point, self._wall_normal, self._wall_vel, self._wall_mat,
+                nb["whist"], nb["wout"], nb["wptr"])
+
+    def _gather(self, do_kick: bool) -> None:
+        st, nb = self.state, self._nb
+        kint.gather_kick(st.force, st.torque, st.v, st.omega, st.mass, st.inertia, nb["ptr"],
+                         nb["idx"], nb["out"], nb["wptr"], nb["wout"], self.gravity,
+                         st.external_force, st.drag_beta, st.u_fluid, self._has_drag,
+                         0.5 * self._dt, do_kick)
+
+    def _initial_forces(self) -> None:
+        # forces at the start positions; dt = 0 so no tangential displacement is counted
+        st, nb, mod = self.state, self._nb, self._km.module
+        mod.pair_forces(st.x, st.v, st.omega, st.radius, st.mass, st.material, nb["p1"],
+                        nb["p2"], self._matpair, self._pair_params_arr, self._pair_model,
+                        nb["hist"], nb["out"], self.periodic, 0.0)
+        mod.wall_forces(st.x, st.v, st.omega, st.radius, st.mass, st.material, nb["wp"],
+                        nb["ww"], self._wall_point, self._wall_normal, self._wall_vel,
+                        self._wall_mat, self._matpair, self._pair_params_arr, self._pair_model,
+                        nb["whist"], nb["wout"], 0.0)
+        for fcb in self._force_callbacks:
+            fcb(self)
+        self._gather(False)
+
+    def _advance(self, nsteps: int) -> None:
+        # thread start-up costs more than it saves for small scenes (results do not depend
+        # on the thread count, see dem/kernels)
+        if self.state.n < SMALL_SCENE and numba.get_num_threads() > 1:
+            saved = numba.get_num_threads()
+            numba.set_num_threads(1)
+            try:
+                self._advance_steps(nsteps)
+            finally:
+                numba.set_num_threads(saved)
+        else:
+            self._advance_steps(nsteps)
+
+    def _advance_steps(self, nsteps: int) -> None:
+        mod = self._km.module
+        split = bool(self._force_callbacks)
+        done = 0
+        while done < nsteps:
+            k, code = mod.advance(nsteps - done, self._stage, split, *self._args())
+            done += k
+            if code == 1:
+                self._rebuild()
+                self._stage = 1
+            elif code == 2:
+                for fcb in self._force_callbacks:
+                    fcb(self)
+                self._gather(True)
+                done += 1
+                self._stage = 0
+            else:
+                self._stage = 0
+        self.stats.steps += nsteps
+        self.stats.time += nsteps * self._dt
+
+    def run(self, steps: int, callbacks=(), progress: bool = False) -> None:
+        """Advance ``steps`` velocity-Verlet steps; callbacks run after steps (see module doc)."""
+        if int(steps) != steps or steps < 0:
+            raise ValueError(f"steps must be an integer >= 0, got {steps}")
+        steps = int(steps)
+        self._prepare()
+        cbs = list(callbacks)
+        for cb in cbs:
+            if hasattr(cb, "start"):
+                cb.start(self)
+        t0 = _time.perf_counter()
+        remaining = steps
+        while remaining > 0:
+            chunk = remaining
+            for cb in cbs:
+                every = getattr(cb, "every", 1)
+                chunk = min(chunk, every - self.stats.steps % every)
+            self._advance(chunk)
+            remaining -= chunk
+            for cb in cbs:
+                if self.stats.steps % getattr(cb, "every", 1) == 0:
+                    cb(self)
+            if progress:
+                rate = (steps - remaining) / max(_time.perf_counter() - t0, 1e-9)
+                print(f"\rstep {self.stats.steps}  t = {self.stats.time:.6g} s  "
+                      f"{rate:.0f} steps/s", end="", file=sys.stderr)
+        if progress:
+            print(file=sys.stderr)
+        for cb in cbs:
+            if hasattr(cb, "finish"):
+                cb.finish(self)
+        self._update_stats()
+
+    def _update_stats(self) -> None:
+        self._fold_contact_time()
+        s = self.stats
+        s.steps_per_contact = s.min_contact_time / self._dt
+        if s.steps_per_contact < MIN_STEPS_PER_CONTACT:
+            msg = (f"dt = {self._dt:.3g} s resolves the shortest contact ({s.min_contact_time:.3g} s)"
+                   f" with only {s.steps_per_contact:.1f} steps (< {MIN_STEPS_PER_CONTACT})")
+            if msg not in s.warnings:
+                s.warnings.append(msg)
+                warnings.warn(msg, RuntimeWarning, stacklevel=3)
+
+    # ------------------------------------------------------------------ analysis
+    def contacts(self, touching_only: bool = True) -> dict:
+        """Per-contact data (see docs/dem-api.md): i, j, pid_i, pid_j, normal, overlap,
+        normal_force, tangential_force, history, history_names."""
+        self._prepare()
+        nb, st = self._nb, self.state
+        ht = self._km.hindex("touched")
+        dx, d = self._pair_vectors()
+        n = dx / np.where(d > 0, d, 1.0)[:, None]
+        alpha = st.radius[nb["p1"]] + st.radius[nb["p2"]] - d
+        F = nb["out"][:, :3]
+        dw = self._wall_distances()
+        wn = self._wall_normal[nb["ww"]]
+        walpha = st.radius[nb["wp"]] - dw
+        WF = nb["wout"][:, :3]
+        i = np.concatenate([nb["p1"], nb["wp"]]).astype(np.int64)
+        j = np.concatenate([nb["p2"], -1 - nb["ww"].astype(np.int64)])
+        normal = np.concatenate([n, wn])
+        force = np.concatenate([F, WF])
+        fn = np.einsum("ij,ij->i", force, normal)
+        hist = np.concatenate([nb["hist"], nb["whist"]])
+        keep = hist[:, ht] != 0 if touching_only else np.ones(len(i), bool)
+        pid_j = np.where(j >= 0, st.pid[np.maximum(j, 0)], j)
+        return {"i": i[keep], "j": j[keep], "pid_i": st.pid[i][keep], "pid_j": pid_j[keep],
+                "normal": normal[keep], "overlap": np.concatenate([alpha, walpha])[keep],
+                "normal_force": fn[keep],
+                "tangential_force": (force - fn[:, None] * normal)[keep],
+                "history": hist[keep], "history_names": self._km.history_names}
+
+    def coordination(self) -> np.ndarray:
+        """Number of touching contacts (particles and walls) of each particle (n,) int."""
+        c = self.contacts()
+        j = c["j"]
+        return (np.bincount(c["i"], minlength=self.state.n)
+                + np.bincount(j[j >= 0], minlength=self.state.n))
+
+    def kinetic_energy(self) -> float:
+        """Translational + rotational kinetic energy [J]."""
+        st = self.state
+        return float(0.5 * np.sum(st.mass * np.einsum("ij,ij->i", st.v, st.v))
+                     + 0.5 * np.sum(st.inertia * np.einsum("ij,ij->i", st.omega, st.omega)))
+
+    def elastic_energy(self) -> float:
+        """Normal elastic energy stored in the contacts [J] (laws that define it)."""
+        self._prepare()
+        st, nb, mod = self.state, self._nb, self._km.module
+        e = mod.pair_energy(st.x, st.radius, st.material, nb["p1"], nb["p2"], self._matpair,
+                            self._pair_params_arr, self._pair_model, nb["hist"], self.periodic)
+        e += mod.wall_energy(st.x, st.radius, st.material, nb["wp"], nb["ww"], self._wall_point,
+                             self._wall_normal, self._wall_mat, self._matpair,
+                             self._pair_params_arr, self._pair_model, nb["whist"])
+        return float(e)
+
+    def potential_energy(self) -> float:
+        """Gravitational potential energy -sum m g.x [J] (zero at the origin)."""
+        return float(-np.sum(self.state.mass * (self.state.x @ self.gravity)))
+
+    # ------------------------------------------------------------------ persistence
+    def to_config(self) -> dict:
+        return {"gravity": self.gravity.tolist(), "skin": self.skin,
+                "overlap_tolerance": self.overlap_tolerance,
+                "materials": [m.to_dict() for m in self.materials],
+                "contacts": [{"materials": [self.materials[a].name, self.materials[b].name],
+                              **spec["slots"], **spec["params"]}
+                             for (a, b), spec in self._contacts.items()],
+                "walls": [w.to_dict() for w in self.walls],
+                "periodic": [{"axis": a, "lo": float(self.periodic_lo[a]),
+                              "hi": float(self.periodic_lo[a] + self.periodic[a])}
+                             for a in range(3) if self.periodic[a] > 0],
+                "dt": self._dt}
+
+    def save_restart(self, path) -> None:
+        """Atomic npz restart: state, neighbour lists, history, stats, the whole scene."""
+        self._prepare()
+        arrays = {f"state_{k}": v for k, v in self.state.arrays().items()}
+        for k in ("p1", "p2", "hist", "out", "ptr", "idx", "wp", "ww", "whist", "wout", "wptr"):
+            arrays[f"nb_{k}"] = self._nb[k]
+        arrays["wall_point"] = self._wall_point
+        arrays["wall_travel"] = self._wall_travel
+        meta = {"config": self.to_config(), "next_pid": self._next_pid,
+                "has_drag": self._has_drag,
+                "stats": {k: getattr(self.stats, k) for k in
+                          ("steps", "time", "rebuilds", "min_contact_time", "steps_per_contact",
+                           "warnings")},
+                "hist_names": list(self._km.history_names), "format": 1}
+        arrays["meta"] = np.array(json.dumps(meta))
+        path = os.fspath(path)
+        d = os.path.dirname(os.path.abspath(path))
+        fd, tmp = tempfile.mkstemp(dir=d, suffix=".npz.tmp")
+        os.close(fd)
+        try:
+            with open(tmp, "wb") as f:
+                np.savez(f, **arrays)
+            os.replace(tmp, path)
+        finally:
+            if os.path.exists(tmp):
+                os.unlink(tmp)
+
+    @classmethod
+    def load_restart(cls, path) -> "Simulation":
+        """Rebuild a Simulation from save_restart; it continues bit for bit."""
+        from dem.scene import simulation_from_config
+        with np.load(os.fspath(path), allow_pickle=False) as z:
+            meta = json.loads(str(z["meta"]))
+            sim = simulation_from_config(meta["config"])
+            st = sim.state
+            for k in FIELDS:
+                setattr(st, k, np.ascontiguousarray(z[f"state_{k}"]))
+            sim._next_pid = meta["next_pid"]
+            sim._has_drag = meta["has_drag"]
+            for k, v in meta["stats"].items():
+                setattr(sim.stats, k, v)
+            sim._validate()
+            sim._setup_contacts()
+            sim._wall_arrays()
+            if list(sim._km.history_names) != meta["hist_names"]:
+                raise ValueError("restart history layout differs from this version's laws")
+            sim._nb = {k: np.ascontiguousarray(z[f"nb_{k}"]) for k in
+                       ("p1", "p2", "hist", "out", "ptr", "idx", "wp", "ww", "whist", "wout",
+                        "wptr")}
+            sim._nb["hist_names"] = sim._km.history_names
+            sim._wall_point = np.ascontiguousarray(z["wall_point"])
+            sim._wall_travel = np.ascontiguousarray(z["wall_travel"])
+            sim._disp2 = np.empty(st.n)
+        sim._prepared = True
+        return sim
+
+
+def _empty_lists(width: int) -> dict:
+    e32 = np.empty(0, np.int32)
+    return {"p1": e32, "p2": e32.copy(), "hist": np.zeros((0, width)), "out": np.zeros((0, 9)),
+            "ptr": np.zeros(1, np.int64), "idx": np.empty(0, np.int64), "wp": e32.copy(),
+            "ww": e32.copy(), "whist": np.zeros((0, width)), "wout": np.zeros((0, 9)),
+            "wptr": np.zeros(1, np.int64), "hist_names": ()}
