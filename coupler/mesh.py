@@ -234,16 +234,28 @@ class PolyMesh:
         return own, nei, area / dist
 
 
+def _face_arrays(faces):
+    """(offsets (nf+1,), labels) from foamlib's faces: a list of label arrays (ASCII faceList)
+    or the (offsets, labels) pair of a binary faceCompactList."""
+    if isinstance(faces, tuple) and len(faces) == 2:
+        return np.asarray(faces[0], np.int64), np.asarray(faces[1], np.int64)
+    sizes = np.fromiter((len(f) for f in faces), np.int64, len(faces))
+    off = np.zeros(len(faces) + 1, np.int64)
+    np.cumsum(sizes, out=off[1:])
+    return off, np.concatenate([np.asarray(f, np.int64) for f in faces])
+
+
 def _face_geometry(points, faces):
     """Face centres and area vectors [m], [m^2] as OpenFOAM computes them (triangle fan about
     the mean point, area-weighted centroids)."""
-    nf = len(faces)
+    off, flat = _face_arrays(faces)
+    nf = off.size - 1
     fc = np.empty((nf, 3))
     fa = np.empty((nf, 3))
-    sizes = np.fromiter((len(f) for f in faces), np.int64, nf)
+    sizes = np.diff(off)
     for m in np.unique(sizes):
         ids = np.nonzero(sizes == m)[0]
-        verts = points[np.array([faces[i] for i in ids], np.int64)]  # (k, m, 3)
+        verts = points[flat[off[ids][:, None] + np.arange(m)]]  # (k, m, 3)
         mid = verts.mean(axis=1)
         nxt = np.roll(verts, -1, axis=1)
         tri_n = np.cross(verts - mid[:, None], nxt - mid[:, None]) * 0.5  # (k, m, 3)

@@ -1,0 +1,272 @@
+"""A coupled case directory and its end-to-end run (what scripts/run_case.sh calls).
+
+A case holds the ordinary OpenFOAM dictionaries (0/, constant/, system/) and one settings file,
+``coupling.json``::
+
+    {"coupling":  {CouplingSettings entries: formulation, drag, void_fraction, eps_min,
+                   smoothing_length, interpolation, coupling_interval, dem_dt, bridge, nprocs,
+                   end_time, frozen, progress_every},
+     "particles": {"material": "glass", "diameter": 5e-5,            # [m]
+                   "region": {"lo": [..], "hi": [..]},              # [m] where the bed is built
+                   "packing": "cubic" | "random",
+                   "spacing_over_d": 1.0,                           # cubic: lattice spacing / d
+                   "solid_fraction": 0.3, "seed": 0},               # random: fill fraction
+     "scene":     {a DEM scene without particles (dem/scene.py): gravity, materials,
+                   contacts, walls, periodic}}
+
+Changing ``particles.diameter`` is enough to run another particle size: the lattice spacing
+scales with it. ``coupling.dem_dt`` x ``coupling.coupling_interval`` must equal the fluid step;
+run_case writes deltaT, endTime and the couplingProperties entries from coupling.json, so the
+two sides cannot disagree.
+
+Outputs: the fluid's time directories (and VTK/ from foamToVTK), ``dem/particles.pvd`` with a
+``.vtp`` per fluid write time (same times), ``dem/restart_<time>.npz`` for restarts,
+``postProcessing/pressureDrop.dat`` (the solver's) and ``coupling_summary.json``.
+"""
+from __future__ import annotations
+
+import json
+import math
+import os
+import re
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from .coupling import CouplingSettings, CoupledRun, check_schedule, read_transport, read_case_settings
+from .mesh import load_mesh
+
+
+def particle_positions(spec: dict) -> tuple[np.ndarray, float]:
+    """Centres (n,3) [m] and radius [m] of the bed described by ``particles``."""
+    d = float(spec["diameter"])
+    if not (d > 0 and math.isfinite(d)):
+        raise ValueError(f"particles.diameter = {d} must be finite and > 0 [m]")
+    lo = np.asarray(spec["region"]["lo"], float)
+    hi = np.asarray(spec["region"]["hi"], float)
+    if lo.shape != (3,) or hi.shape != (3,) or np.any(hi - lo < d):
+        raise ValueError(f"particles.region lo {lo} / hi {hi} must span at least one diameter [m]")
+    kind = spec.get("packing", "cubic")
+    if kind == "cubic":
+        s = float(spec.get("spacing_over_d", 1.0)) * d
+        if s < d * (1 - 1e-12):
+            raise ValueError(f"particles.spacing_over_d = {s / d} must be >= 1 (no overlaps)")
+        n = np.floor((hi - lo) / s + 1e-9).astype(int)
+        if np.any(n < 1):
+            raise ValueError("particles.region holds no lattice point")
+        axes = [lo[a] + (hi[a] - lo[a] - n[a] * s) / 2 + s * (np.arange(n[a]) + 0.5) for a in range(3)]
+        g = np.meshgrid(*axes, indexing="ij")
+        x = np.stack([c.ravel(order="F") for c in g], axis=1)
+    elif kind == "random":
+        from dem import insertion
+
+        phi = float(spec["solid_fraction"])
+        if not 0 < phi < 0.38:
+            raise ValueError(f"particles.solid_fraction = {phi} must lie in (0, 0.38) for a random fill")
+        n = int(phi * np.prod(hi - lo) / (math.pi * d**3 / 6))
+        x = insertion.random_fill(lo, hi, n, 0.5 * d, seed=int(spec.get("seed", 0)))
+    else:
+        raise ValueError(f"particles.packing {kind!r} unknown; allowed: cubic, random")
+    return x, 0.5 * d
+
+
+def build_simulation(cfg: dict, x=None, radius=None):
+    """The DEM simulation of the case: scene + particles (generated unless x given)."""
+    from dem.scene import simulation_from_config
+
+    scene = dict(cfg.get("scene", {}))
+    scene.pop("particles", None)
+    sim = simulation_from_config(scene)
+    if x is None:
+        x, radius = particle_positions(cfg["particles"])
+    sim.add_particles(x, radius, cfg["particles"].get("material", sim.materials[0].name))
+    sim.dt = float(cfg["coupling"]["dem_dt"])
+    return sim
+
+
+def write_schedule(case, s: CouplingSettings, end_time: float | None = None) -> None:
+    """Write deltaT/endTime (controlDict) and couplingProperties from the settings."""
+    from .bridges.foamcase import set_entry
+
+    case = Path(case)
+    cd = case / "system" / "controlDict"
+    set_entry(cd, "deltaT", repr(s.fluid_dt))
+    set_entry(cd, "endTime", repr(float(end_time if end_time is not None else s.end_time)))
+    cp = case / "constant" / "couplingProperties"
+    set_entry(cp, "formulation", s.formulation)
+    set_entry(cp, "bridge", s.bridge if s.bridge != "stub" else "file")
+    set_entry(cp, "couplingInterval", str(s.coupling_interval))
+    set_entry(cp, "demTimeStep", repr(s.dem_dt))
+
+
+def prepare_mesh(case, nprocs: int = 1) -> None:
+    from .bridges.foamcase import _write_decompose, run_utility
+
+    case = Path(case)
+    if not (case / "constant" / "polyMesh" / "owner").exists():
+        run_utility(case, "blockMesh")
+    if nprocs > 1:
+        n_have = len(list(case.glob("processor*")))
+        if n_have != nprocs:
+            _write_decompose(case, nprocs)
+            run_utility(case, "decomposePar", "-force")
+
+
+def make_bridge(kind: str, case, nprocs: int, dt: float, timeout: float = 60.0, **stub):
+    from . import bridges
+
+    if kind == "file":
+        return bridges.FileBridge(case, nprocs=nprocs, dt=dt, timeout=timeout)
+    if kind == "mpi":
+        return bridges.MPIBridge(case, nprocs=nprocs, dt=dt, timeout=timeout)
+    if kind == "stub":
+        return bridges.StubBridge(expected_dt=dt, dt=dt, **stub)
+    raise ValueError(f"bridge {kind!r} unknown; allowed: file, mpi, stub")
+
+
+def time_dirs(case) -> list[float]:
+    """The fluid's written times (numeric directories, processor0 for decomposed cases)."""
+    case = Path(case)
+    base = case / "processor0" if (case / "processor0").is_dir() else case
+    out = []
+    for p in base.iterdir():
+        if p.is_dir() and re.fullmatch(r"[0-9.eE+-]+", p.name):
+            try:
+                out.append(float(p.name))
+            except ValueError:
+                pass
+    return sorted(out)
+
+
+def latest_restart(case):
+    """(time [s], path) of the latest time both the fluid and the DEM wrote, or None."""
+    case = Path(case)
+    fluid = time_dirs(case)
+    best = None
+    for p in (case / "dem").glob("restart_*.npz"):
+        t = float(p.stem.split("_", 1)[1])
+        if t > 0 and any(abs(t - f) <= 1e-9 * max(t, 1e-30) for f in fluid):
+            if best is None or t > best[0]:
+                best = (t, p)
+    return best
+
+
+class _Writer:
+    """Particles (VTK) and a DEM restart at each fluid write time."""
+
+    def __init__(self, case, every: int):
+        self.dir = Path(case) / "dem"
+        self.dir.mkdir(exist_ok=True)
+        self.every = every
+        pvd = self.dir / "particles.pvd"
+        self.frames = []
+        if pvd.exists():  # a restart appends to the existing series
+            self.frames = [(float(t), f) for t, f in re.findall(r'timestep="([^"]+)"[^>]*file="([^"]+)"', pvd.read_text())]
+
+    def __call__(self, run: CoupledRun) -> None:
+        from dem.io.vtk import write_pvd, write_vtp
+
+        sim, t = run.sim, run.time
+        st = sim.state
+        order = st.sorted_by_pid()
+        name = f"particles_{t:.10g}.vtp"
+        drag = st.drag_beta[:, None] * (st.u_fluid - st.v)
+        write_vtp(self.dir / name, st.x[order], {
+            "id": st.pid[order], "radius": st.radius[order], "velocity": st.v[order],
+            "drag_force": drag[order], "fluid_force": st.external_force[order]})
+        self.frames = [f for f in self.frames if f[0] < t - 1e-12] + [(t, name)]
+        write_pvd(self.dir / "particles.pvd", self.frames)
+        sim.save_restart(self.dir / f"restart_{t:.10g}.npz")
+
+
+def run_case(case, *, bridge: str | None = None, nprocs: int | None = None, end_time: float | None = None,
+             restart: bool = False, timeout: float = 60.0, out=sys.stdout) -> dict:
+    """Mesh, particles, the coupled run, outputs. Returns the summary (also written to
+    ``coupling_summary.json``)."""
+    from .bridges.foamcase import get_entry, set_entry
+
+    case = Path(case).resolve()
+    cfg = read_case_settings(case)
+    cset = dict(cfg["coupling"])
+    if bridge is not None:
+        cset["bridge"] = bridge
+    if nprocs is not None:
+        cset["nprocs"] = int(nprocs)
+    if end_time is not None:
+        cset["end_time"] = float(end_time)
+    s = CouplingSettings.from_dict(cset)
+    if s.bridge == "stub":
+        raise ValueError("run_case needs a real solver: bridge 'file' or 'mpi'")
+    write_schedule(case, s)
+    prepare_mesh(case, s.nprocs)
+    check_schedule(s, case)
+    write_every = int(float(get_entry(case / "system" / "controlDict", "writeInterval", "20")))
+    t0 = 0.0
+    cd = case / "system" / "controlDict"
+    if restart and (found := latest_restart(case)) is not None:
+        import dem
+
+        t0, path = found
+        sim = dem.Simulation.load_restart(path)
+        set_entry(cd, "startFrom", "startTime")
+        set_entry(cd, "startTime", f"{t0:.10g}")
+        print(f"[run_case] restarting from t = {t0} s ({path.name})", file=out)
+    else:
+        if restart:
+            print("[run_case] no common fluid/DEM restart time found: starting from t = 0", file=out)
+        set_entry(cd, "startFrom", "startTime")
+        set_entry(cd, "startTime", "0")
+        sim = build_simulation(cfg)
+    rho, mu = read_transport(case)
+    mesh = load_mesh(case)
+    n_steps = int(round((s.end_time - t0) / s.fluid_dt))
+    if n_steps < 1:
+        raise ValueError(f"nothing to run: end_time {s.end_time} s <= start {t0} s")
+    br = make_bridge(s.bridge, case, s.nprocs, s.fluid_dt, timeout)
+    writer = _Writer(case, write_every)
+    grav = np.asarray(cfg.get("scene", {}).get("gravity", (0, 0, -9.81)), float)
+    try:
+        br.start()
+        if abs(br.rho - rho) > 1e-12 * rho:
+            raise ValueError(f"fluid density: solver {br.rho} vs transportProperties {rho}")
+        from .forces import check_formulation
+
+        check_formulation(s.formulation, br.formulation)
+        run = CoupledRun(sim, br, mesh, s, rho, mu, gravity=grav, t0=t0, out=out, on_write=writer)
+        run.handshake()
+        if t0 == 0.0:
+            writer(run)
+        run.run(n_steps, write_every=write_every)
+        br.close()
+    except BaseException:
+        br._abort()
+        raise
+    summary = {"case": case.name, "end_time": run.time, "coupling_steps": run.timings.steps,
+               "timings_per_step_s": run.timings.per_step(), "eps_clips": run.clips,
+               "clipped_volume_m3": run.clipped_volume, "last_momentum_balance": run.last_balance,
+               "last_solid_volume_error": run.last_vf.conservation_error if run.last_vf else None,
+               "pressure_drop_Pa": float(run.fluid.get("dp", float("nan")))}
+    (case / "coupling_summary.json").write_text(json.dumps(summary, indent=1))
+    return summary
+
+
+def main(argv=None) -> int:
+    import argparse
+
+    ap = argparse.ArgumentParser(prog="scripts/run_case.sh", description="run a coupled CFD-DEM case")
+    ap.add_argument("case")
+    ap.add_argument("--bridge", choices=("file", "mpi"))
+    ap.add_argument("--np", type=int, dest="nprocs", help="solver ranks (decomposes the case)")
+    ap.add_argument("--end-time", type=float, help="[s] overrides coupling.end_time")
+    ap.add_argument("--restart", action="store_true", help="continue from the last written time")
+    ap.add_argument("--timeout", type=float, default=60.0, help="[s] bridge timeout")
+    a = ap.parse_args(argv)
+    summary = run_case(a.case, bridge=a.bridge, nprocs=a.nprocs, end_time=a.end_time, restart=a.restart,
+                       timeout=a.timeout)
+    print(json.dumps(summary))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,298 @@
+"""The coupled CFD-DEM run loop.
+
+One coupling step k (t_{k-1} -> t_k, dt_f = coupling_interval x dt_DEM, both checked):
+
+1. fluid state of t_{k-1} (U, grad p, div tau per cell, eps of t_{k-1}) at the particles:
+   interpolation -> beta_i, the non-drag fluid force (PGF: -V grad p + V div tau; FDB:
+   buoyancy); set on the engine as the semi-implicit drag (``sim.set_fluid_drag``) and
+   ``sim.state.external_force``;
+2. the DEM advances ``coupling_interval`` steps (skipped for a frozen bed);
+3. particle fields of t_k: eps from the new positions; Ksl, Us, f from the same beta_i and u_i
+   the particles felt and their velocity at t_k (so the drag summed over the particles,
+   ``sim.drag_force()``, equals the exchange summed over the cells to rounding);
+4. one ``bridge.exchange(k, fields)``: the solver advances t_{k-1} -> t_k and returns the fluid
+   at t_k.
+
+Step 0 is the handshake: the fields of t_0 (with the initial fluid velocity of 0/U) in, the
+initial fluid out. Any failure (BridgeError from a dead or NaN-producing solver, a DEM error)
+closes the bridge and re-raises with the partner's log tail; nothing waits forever.
+
+Progress (simulated time, steps/s, ETA) is printed every ``progress_every`` seconds of wall
+time. At every fluid write time the particles are written (VTK, via the engine's writer) and
+a DEM restart file is saved next to the fluid's time directory, so a stopped run resumes from
+the last time both sides wrote (:func:`latest_restart`).
+"""
+from __future__ import annotations
+
+import json
+import math
+import sys
+import time
+from dataclasses import dataclass, field, asdict
+from pathlib import Path
+
+import numpy as np
+
+from . import voidfraction as vf
+from .exchange import exchange_fields, momentum_balance
+from .forces import FluidForces, check_formulation
+from .interpolation import interpolate
+
+SETTINGS_FILE = "coupling.json"
+
+
+@dataclass
+class CouplingSettings:
+    """The ``coupling`` block of a case's coupling.json (SI units).
+
+    formulation: "PGF" | "FDB" (must match constant/couplingProperties);
+    drag: "di-felice" | "gidaspow" | "beetstra"; void_fraction: "centre" | "divided" |
+    "analytic"; eps_min [-]; smoothing_length [m]; interpolation: "trilinear" | "cell";
+    coupling_interval: DEM steps per fluid step; dem_dt [s]; bridge: "file" | "mpi" | "stub";
+    nprocs: solver ranks; end_time [s] of the coupled run; write_every: coupling steps
+    between outputs (0 = the fluid's writeInterval); frozen: keep the particles fixed;
+    progress_every [s] wall time between progress lines (0 = silent).
+    """
+
+    formulation: str = "PGF"
+    drag: str = "di-felice"
+    void_fraction: str = "analytic"
+    eps_min: float = vf.DEFAULT_EPS_MIN
+    smoothing_length: float = 0.0
+    interpolation: str = "trilinear"
+    coupling_interval: int = 50
+    dem_dt: float = 1e-6
+    bridge: str = "file"
+    nprocs: int = 1
+    end_time: float = 0.01
+    write_every: int = 0
+    frozen: bool = False
+    progress_every: float = 10.0
+    extra: dict = field(default_factory=dict)
+
+    def __post_init__(self):
+        if int(self.coupling_interval) != self.coupling_interval or self.coupling_interval < 1:
+            raise ValueError(f"coupling_interval = {self.coupling_interval} must be an integer >= 1")
+        self.coupling_interval = int(self.coupling_interval)
+        if not (self.dem_dt > 0 and math.isfinite(self.dem_dt)):
+            raise ValueError(f"dem_dt = {self.dem_dt} must be finite and > 0 [s]")
+        if self.void_fraction not in vf.MODELS:
+            raise ValueError(f"void_fraction {self.void_fraction!r} unknown; allowed: {', '.join(vf.MODELS)}")
+        if self.bridge not in ("file", "mpi", "stub"):
+            raise ValueError(f"bridge {self.bridge!r} unknown; allowed: file, mpi, stub")
+        if int(self.nprocs) < 1:
+            raise ValueError(f"nprocs = {self.nprocs} must be >= 1")
+        if not self.end_time > 0:
+            raise ValueError(f"end_time = {self.end_time} must be > 0 [s]")
+
+    @property
+    def fluid_dt(self) -> float:
+        return self.coupling_interval * self.dem_dt
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "CouplingSettings":
+        known = {k: v for k, v in d.items() if k in cls.__dataclass_fields__ and k != "extra"}
+        unknown = sorted(set(d) - set(known) - {"extra"})
+        if unknown:
+            raise ValueError(f"coupling settings: unknown entries {unknown}; allowed: "
+                             f"{sorted(k for k in cls.__dataclass_fields__ if k != 'extra')}")
+        return cls(**known, extra=dict(d.get("extra", {})))
+
+
+def read_case_settings(case) -> dict:
+    """The case's coupling.json as a dict (``coupling``, ``scene``, optional ``particles``)."""
+    path = Path(case) / SETTINGS_FILE
+    if not path.is_file():
+        raise FileNotFoundError(f"{path}: every coupled case needs a {SETTINGS_FILE}")
+    return json.loads(path.read_text())
+
+
+def read_transport(case) -> tuple[float, float]:
+    """(rho [kg/m^3], mu [Pa s]) from constant/transportProperties (nu [m^2/s], rho)."""
+    import foamlib
+
+    tp = foamlib.FoamFile(Path(case) / "constant" / "transportProperties")
+    nu, rho = tp["nu"], tp["rho"]
+    nu = float(nu[-1] if isinstance(nu, (list, tuple)) else nu)
+    rho = float(rho[-1] if isinstance(rho, (list, tuple)) else rho)
+    return rho, nu * rho
+
+
+def check_schedule(settings: CouplingSettings, case) -> None:
+    """The fluid step (system/controlDict deltaT) must equal coupling_interval x dem_dt, and
+    constant/couplingProperties must agree with both and with the formulation."""
+    from .bridges.foamcase import get_entry
+
+    case = Path(case)
+    dt_f = float(get_entry(case / "system" / "controlDict", "deltaT"))
+    cp = case / "constant" / "couplingProperties"
+    if abs(dt_f - settings.fluid_dt) > 1e-9 * dt_f:
+        raise ValueError(f"fluid step mismatch: controlDict deltaT = {dt_f} s but coupling_interval x "
+                         f"dem_dt = {settings.coupling_interval} x {settings.dem_dt} = {settings.fluid_dt} s")
+    ci = get_entry(cp, "couplingInterval")
+    if ci is not None and int(float(ci)) != settings.coupling_interval:
+        raise ValueError(f"couplingProperties couplingInterval = {ci} but coupling.json says "
+                         f"{settings.coupling_interval}")
+    ddt = get_entry(cp, "demTimeStep")
+    if ddt is not None and abs(float(ddt) - settings.dem_dt) > 1e-9 * settings.dem_dt:
+        raise ValueError(f"couplingProperties demTimeStep = {ddt} s but coupling.json dem_dt = {settings.dem_dt} s")
+    form = get_entry(cp, "formulation")
+    if form is not None:
+        check_formulation(settings.formulation, form)
+
+
+@dataclass
+class Timings:
+    """Wall time [s] per part, summed over the coupling steps."""
+
+    dem: float = 0.0
+    voidfraction_forces: float = 0.0
+    exchange: float = 0.0
+    fluid: float = 0.0
+    steps: int = 0
+
+    def per_step(self) -> dict:
+        n = max(self.steps, 1)
+        return {k: v / n for k, v in asdict(self).items() if k != "steps"}
+
+
+class CoupledRun:
+    """Couples a ``dem.Simulation`` (``sim``) to a fluid solver through ``bridge``.
+
+    ``mesh``: the case's mesh (coupler.mesh); ``settings``: CouplingSettings; ``rho_f``,
+    ``mu``: fluid density [kg/m^3] and viscosity [Pa s]; ``gravity`` (3,) [m/s^2];
+    ``u0``: initial cell velocity (n_cells,3) [m/s] for the handshake.
+    """
+
+    def __init__(self, sim, bridge, mesh, settings: CouplingSettings, rho_f: float, mu: float,
+                 gravity=(0.0, 0.0, -9.81), u0=None, t0: float = 0.0, out=sys.stdout, on_write=None):
+        self.sim = sim
+        self.bridge = bridge
+        self.mesh = mesh
+        self.s = settings
+        self.forces = FluidForces(settings.formulation, settings.drag, rho_f, mu, gravity)
+        self.gravity = np.asarray(gravity, float)
+        self.t0 = float(t0)
+        self.step = 0
+        self.fluid = None
+        self.u0 = np.zeros((mesh.n_cells, 3)) if u0 is None else np.asarray(u0, float)
+        self.timings = Timings()
+        self.out = out
+        self.on_write = on_write
+        self.clips = 0
+        self.clipped_volume = 0.0
+        self.last_vf = None
+        self.last_exchange = None
+        self.last_balance = 0.0
+
+    # -- one-step pieces ---------------------------------------------------------------
+    def _state(self):
+        st = self.sim.state
+        return st.x, st.v, 2.0 * st.radius
+
+    def _set_particle_forces(self, u_cell, gradp, divtau, eps_cell):
+        """Fluid state (cell fields) -> drag coefficients and forces on the particles."""
+        x, v, d = self._state()
+        cells = self.mesh.locate(x)
+        if np.any(cells < 0):
+            raise RuntimeError(f"{int(np.sum(cells < 0))} particles left the fluid mesh "
+                               f"(first at {x[np.argmax(cells < 0)]} m)")
+        meth = self.s.interpolation
+        up = interpolate(self.mesh, u_cell, x, cells, meth)
+        ep = np.clip(interpolate(self.mesh, eps_cell, x, cells, meth), self.s.eps_min, 1.0)
+        gp = interpolate(self.mesh, gradp, x, cells, meth) if gradp is not None else np.zeros_like(v)
+        dt_ = interpolate(self.mesh, divtau, x, cells, meth) if divtau is not None else None
+        pf = self.forces.compute(d, v, up, ep, gradp=gp, divtau=dt_)
+        self.sim.set_fluid_drag(pf.beta, up)
+        self.sim.state.external_force[:] = pf.other
+        self._u_cell = np.asarray(u_cell, float)
+        return pf
+
+    def _particle_fields(self):
+        """eps, Ksl, Us, f of the current particle state, with the drag the particles feel."""
+        st = self.sim.state
+        x, v, d = self._state()
+        cells = self.mesh.locate(x)
+        res = vf.compute(self.mesh, x, st.radius, self.s.void_fraction, eps_min=self.s.eps_min,
+                         smoothing_length=self.s.smoothing_length, cells=cells)
+        self.clips += res.n_clipped
+        self.clipped_volume += res.clipped_volume
+        self.last_vf = res
+        t = time.perf_counter()
+        beta = np.asarray(st.drag_beta, float)
+        up = np.asarray(st.u_fluid, float)
+        ex = exchange_fields(self.mesh.cell_volumes, cells, beta, v, up, self._u_cell)
+        self.last_exchange = ex
+        self.last_balance = momentum_balance(ex, self.mesh.cell_volumes, self._u_cell,
+                                             beta[:, None] * (up - v))
+        return res.eps, ex, time.perf_counter() - t
+
+    # -- the loop ------------------------------------------------------------------------
+    def handshake(self):
+        """Step 0: initial particle fields in, initial fluid out (no advance)."""
+        t = time.perf_counter()
+        zero = np.zeros((self.mesh.n_cells, 3))
+        eps0 = vf.compute(self.mesh, self.sim.state.x, self.sim.state.radius, self.s.void_fraction,
+                          eps_min=self.s.eps_min, smoothing_length=self.s.smoothing_length).eps
+        self._set_particle_forces(self.u0, zero, None, eps0)
+        eps, ex, _ = self._particle_fields()
+        self.fluid = self.bridge.exchange(0, ex.as_bridge_fields(eps))
+        self.fluid_eps = eps
+        self.step = 1
+        self.handshake_time = time.perf_counter() - t
+
+    def advance(self):
+        """One coupling step; returns the fluid fields of the new time."""
+        t0 = time.perf_counter()
+        fl = self.fluid
+        self._set_particle_forces(fl["U"], fl["gradp"], fl.get("divTau"), self.fluid_eps)
+        t1 = time.perf_counter()
+        if not self.s.frozen:
+            self.sim.run(self.s.coupling_interval)
+        t2 = time.perf_counter()
+        eps, ex, t_ex = self._particle_fields()
+        t3 = time.perf_counter()
+        self.fluid = self.bridge.exchange(self.step, ex.as_bridge_fields(eps))
+        t4 = time.perf_counter()
+        self.fluid_eps = eps
+        tm = self.timings
+        tm.dem += t2 - t1
+        tm.voidfraction_forces += (t1 - t0) + (t3 - t2) - t_ex
+        tm.exchange += t_ex + self._bridge_transfer_time(t4 - t3)
+        tm.fluid += (t4 - t3) - self._bridge_transfer_time(t4 - t3)
+        tm.steps += 1
+        self.step += 1
+        return self.fluid
+
+    def _bridge_transfer_time(self, total: float) -> float:
+        """The bridge's own transfer time of the last exchange when it reports it, else 0
+        (all of the blocking time is then counted as fluid)."""
+        tt = getattr(self.bridge, "last_transfer_time", None)
+        return float(min(tt, total)) if tt is not None else 0.0
+
+    @property
+    def time(self) -> float:
+        return self.t0 + (self.step - 1) * self.s.fluid_dt
+
+    def run(self, n_steps: int | None = None, write_every: int = 0):
+        """Handshake (if not done) then ``n_steps`` coupling steps (default: up to end_time)."""
+        if n_steps is None:
+            n_steps = int(round((self.s.end_time - self.t0) / self.s.fluid_dt))
+        if self.fluid is None:
+            self.handshake()
+        wall0 = time.perf_counter()
+        last = wall0
+        for k in range(n_steps):
+            self.advance()
+            done = k + 1
+            if write_every and (self.step - 1) % write_every == 0 and self.on_write is not None:
+                self.on_write(self)
+            now = time.perf_counter()
+            if self.s.progress_every and (now - last >= self.s.progress_every or done == n_steps):
+                rate = done / (now - wall0)
+                eta = (n_steps - done) / rate if rate > 0 else float("inf")
+                clip = f", {self.clips} eps clips ({self.clipped_volume:.3g} m^3)" if self.clips else ""
+                print(f"[coupling] t = {self.time:.6g} s  step {done}/{n_steps}  {rate:.2f} steps/s  "
+                      f"ETA {eta:.0f} s{clip}", file=self.out, flush=True)
+                last = now
+        return self.fluid
