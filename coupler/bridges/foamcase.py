@@ -37,6 +37,8 @@ def foam_env() -> dict:
     env.setdefault("OMPI_ALLOW_RUN_AS_ROOT", "1")
     env.setdefault("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1")
     env.setdefault("OMPI_MCA_rmaps_base_oversubscribe", "1")
+    # waiting ranks give up the core: runs here often have more ranks than cores
+    env.setdefault("OMPI_MCA_mpi_yield_when_idle", "1")
     return env
 
 

@@ -101,7 +101,8 @@ class MPIBridge(Bridge):
             log.unlink(missing_ok=True)
         env = foam_env()
         exports = " ".join(f"{k}={shlex.quote(env[k])}" for k in
-                           ("WM_PROJECT_DIR", "WM_PROJECT", "WM_PROJECT_VERSION"))
+                           ("WM_PROJECT_DIR", "WM_PROJECT", "WM_PROJECT_VERSION",
+                            "OMPI_MCA_mpi_yield_when_idle"))
         par = " -parallel" if self.nprocs_requested > 1 else ""
         log = shlex.quote(str(self.case / "log.demfoamSolver.mpi.")) + '"${OMPI_COMM_WORLD_RANK:-0}"'
         script = (f"export {exports}; cd {shlex.quote(str(self.case))} && exec {shlex.quote(str(exe))} "

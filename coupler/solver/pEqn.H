@@ -44,10 +44,9 @@
         }
     }
 
-    if (p_rgh.needReference())
-    {
-        adjustPhi(phiHbyA, U, p_rgh);
-    }
+    // No adjustPhi: with eps changing in time the boundary fluxes need not
+    // balance; a closed domain needs sum(d(eps)/dt V) = 0 from the particle
+    // side (the particle volume is conserved), checked by solver-mass.
 
     // fixedFluxPressure patches get the gradient that reproduces U there
     constrainPressure(p_rgh, U, phiHbyA, Dp);

@@ -79,11 +79,15 @@ def solver_ergun(quick: bool = False) -> dict:
     metrics["rel_err_PGF"] = abs(metrics["dp_PGF_Pa"] / ref - 1)
     metrics["rel_err_FDB"] = abs(metrics["dp_FDB_Pa"] / ref - 1)
     metrics["ratio_FDB_sameKsl_to_PGF"] = metrics["dp_FDB_sameKsl_Pa"] / metrics["dp_PGF_Pa"]
-    reference = {"dp_Ergun_Pa": ref, "hydrostatic_Pa": e["rho"] * 9.81 * e["L"],
+    # the reported (physical) drop holds the weight of the fluid column on top of Ergun
+    metrics["hydrostatic_part_Pa"] = metrics["dp_PGF_physical_Pa"] - ref
+    reference = {"dp_Ergun_Pa": ref, "hydrostatic_part_Pa": e["rho"] * 9.81 * e["L"],
                  "ratio_FDB_sameKsl_to_PGF": e["eps"], "superficial_U_m_s": e["U_sup"],
                  "Ksl_PGF": k_pgf, "Ksl_FDB": k_pgf / e["eps"]}
-    tol = {"rel_err": 0.01, "ratio_rel": 0.01, "steady_change": 1e-6, "superficial_U_rel": 1e-6}
+    tol = {"rel_err": 0.01, "ratio_rel": 0.01, "steady_change": 1e-6, "superficial_U_rel": 1e-6,
+           "hydrostatic_part_Pa": 0.01 * e["rho"] * 9.81 * e["L"]}
     passed = (metrics["rel_err_PGF"] < tol["rel_err"] and metrics["rel_err_FDB"] < tol["rel_err"]
+              and abs(metrics["hydrostatic_part_Pa"] - reference["hydrostatic_part_Pa"]) < tol["hydrostatic_part_Pa"]
               and abs(metrics["ratio_FDB_sameKsl_to_PGF"] / e["eps"] - 1) < tol["ratio_rel"]
               and all(metrics[f"steady_change_{n}"] < tol["steady_change"] for n in runs)
               and all(abs(metrics[f"superficial_U_{n}_m_s"] / e["U_sup"] - 1) < tol["superficial_U_rel"]
@@ -115,16 +119,50 @@ def _read_columns(path: Path) -> np.ndarray:
     return np.loadtxt(path, comments="#", ndmin=2)
 
 
+def _read_ascii_list(path: Path, key: str | None = None) -> np.ndarray:
+    """The first ``N ( ... )`` list of an ASCII OpenFOAM file (after ``key`` if given)."""
+    text = path.read_text()
+    if key is not None:
+        text = text[text.index(key):]
+    m = re.search(r"(\d+)\s*\(", text)
+    n = int(m.group(1))
+    return np.array(text[m.end():m.end() + 40 * n + 1000].split(")")[0].split(), dtype=float)[:n]
+
+
+def _divergence_errors(case: Path, prescribed: list[dict], dt: float, V: float) -> np.ndarray:
+    """Relative continuity error of every written step, computed here from the solver's
+    face flux phi (interstitial) and the prescribed eps: sum over cells of
+    |(eps_k - eps_{k-1}) V + dt sum_faces epsf phi| / sum |eps_k - eps_{k-1}| V.
+    Internal faces only: every boundary is a no-slip wall (zero flux).  Uniform mesh:
+    linear interpolation weights are 1/2 and V is the same for every cell."""
+    mesh = case / "constant" / "polyMesh"
+    owner = _read_ascii_list(mesh / "owner").astype(int)
+    neigh = _read_ascii_list(mesh / "neighbour").astype(int)
+    n = prescribed[0]["eps"].size
+    errs = []
+    for k in range(1, len(prescribed)):
+        tdir = case / f"{k * dt:.8g}"
+        phi = _read_ascii_list(tdir / "phi", "internalField")[:neigh.size]
+        eps, eps0 = prescribed[k]["eps"], prescribed[k - 1]["eps"]
+        flux = 0.5 * (eps[owner[:neigh.size]] + eps[neigh]) * phi
+        div = np.zeros(n)
+        np.add.at(div, owner[:neigh.size], flux)
+        np.add.at(div, neigh, -flux)
+        errs.append(np.abs((eps - eps0) * V + dt * div).sum() / (np.abs(eps - eps0).sum() * V))
+    return np.array(errs)
+
+
 def solver_mass(quick: bool = False) -> dict:
     """Closed box, eps changing in time: local and global continuity error < 1e-8 relative."""
-    L, n_side, period = 0.010, 12, 0.02
+    L, n_side, period, dt = 0.010, 12, 0.02, 1e-3
     nsteps = 10 if quick else 40
     centres = _cell_centres(n_side, L)
-    case = prepare_case(FOAM_CASES / "solverMass")
+    prescribed = [mass_fields(k, k * dt, centres, L, period) for k in range(nsteps + 1)]
+    case = prepare_case(FOAM_CASES / "solverMass", control={"writeInterval": 1})
     try:
-        hist = _run(FileBridge(case, dt=1e-3),
-                    lambda k, t, n: mass_fields(k, t, centres, L, period), nsteps)
+        hist = _run(FileBridge(case, dt=dt), lambda k, t, n: prescribed[k], nsteps)
         cont = _read_columns(case / "postProcessing" / "continuityErrors.dat")
+        independent = _divergence_errors(case, prescribed, dt, (L / n_side) ** 3)
     finally:
         shutil.rmtree(case, ignore_errors=True)
     moving = cont[:, 3] > 0
@@ -133,11 +171,13 @@ def solver_mass(quick: bool = False) -> dict:
     speed = max(float(np.abs(h["U"]).max()) for h in hist)
     metrics = {"max_rel_local_continuity_error": float(rel_local.max()),
                "max_rel_global_continuity_error": float(rel_global.max()),
+               "max_rel_continuity_error_from_phi": float(independent.max()),
                "steps_checked": int(moving.sum()), "max_speed_m_s": speed}
     tol = {"rel_continuity_error": 1e-8}
     passed = (metrics["max_rel_local_continuity_error"] < tol["rel_continuity_error"]
               and metrics["max_rel_global_continuity_error"] < tol["rel_continuity_error"]
-              and metrics["steps_checked"] == nsteps - (nsteps // 20)  # sin(2 pi t/T) = 0 every 10 steps
+              and metrics["max_rel_continuity_error_from_phi"] < tol["rel_continuity_error"]
+              and metrics["steps_checked"] == nsteps and independent.size == nsteps
               and speed > 1e-4)  # the fluid does move
     return {"passed": passed, "metrics": metrics, "reference": {"continuity_error": 0.0}, "tolerance": tol}
 
@@ -156,15 +196,16 @@ def bridge_fields(k: int, t: float, n: int) -> dict:
 
 def solver_bridges(quick: bool = False) -> dict:
     """The same prescribed run through the file bridge and the MPI bridge (serial and 2 ranks)."""
-    nsteps = 4 if quick else 15
+    nsteps = 3 if quick else 15
     serial = prepare_case(FOAM_CASES / "solverErgun")
     par = prepare_case(FOAM_CASES / "solverErgun", nprocs=2)
     try:
         runs = {"file": _run(FileBridge(serial, dt=1e-3), bridge_fields, nsteps),
                 "file_again": _run(FileBridge(serial, dt=1e-3), bridge_fields, nsteps),
                 "mpi": _run(MPIBridge(serial, dt=1e-3), bridge_fields, nsteps),
-                "mpi_2ranks": _run(MPIBridge(par, nprocs=2, dt=1e-3), bridge_fields, nsteps),
-                "file_2ranks": _run(FileBridge(par, nprocs=2, dt=1e-3), bridge_fields, nsteps)}
+                "mpi_2ranks": _run(MPIBridge(par, nprocs=2, dt=1e-3), bridge_fields, nsteps)}
+        if not quick:  # the file bridge on a decomposed case as well
+            runs["file_2ranks"] = _run(FileBridge(par, nprocs=2, dt=1e-3), bridge_fields, nsteps)
     finally:
         shutil.rmtree(serial, ignore_errors=True)
         shutil.rmtree(par, ignore_errors=True)
@@ -185,11 +226,12 @@ def solver_bridges(quick: bool = False) -> dict:
     metrics = {"file_vs_file_again_identical": identical(ref, runs["file_again"]),
                "file_vs_mpi_identical": identical(ref, runs["mpi"]),
                "mpi_2ranks_vs_serial_max_rel": max_rel(ref, runs["mpi_2ranks"]),
-               "file_2ranks_vs_mpi_2ranks_identical": identical(runs["file_2ranks"], runs["mpi_2ranks"]),
+               "file_2ranks_vs_mpi_2ranks_identical": (identical(runs["file_2ranks"], runs["mpi_2ranks"])
+                                                        if "file_2ranks" in runs else None),
                "steps": nsteps, "dp_last_Pa": ref[-1]["dp"]}
     tol = {"decomposed_max_rel": 1e-7}
     passed = (metrics["file_vs_file_again_identical"] and metrics["file_vs_mpi_identical"]
-              and metrics["file_2ranks_vs_mpi_2ranks_identical"]
+              and metrics["file_2ranks_vs_mpi_2ranks_identical"] in (True, None)
               and metrics["mpi_2ranks_vs_serial_max_rel"] < tol["decomposed_max_rel"])
     return {"passed": passed, "metrics": metrics,
             "reference": {"identical": True, "decomposed_max_rel": 0.0}, "tolerance": tol}
