@@ -35,7 +35,8 @@ from dem.timestep import hertz_contact_time, rayleigh_time
 from dem.walls import PlaneWall, box_walls
 
 MIN_STEPS_PER_CONTACT = 20
-SMALL_SCENE = 512   # particles below which runs use one thread
+# particles below which runs use one thread (thread start-up dominates small scenes)
+SMALL_SCENE = int(os.environ.get("DEMFOAM_SERIAL_BELOW", "512"))
 
 
 @dataclass
@@ -78,6 +79,7 @@ class Simulation:
         self.state = State()
         self.stats = Stats()
         self._dt: float | None = None
+        self._t_base, self._steps_base = 0.0, 0
         self._next_pid = 0
         self._force_callbacks: list = []
         self._has_drag = False
@@ -180,6 +182,8 @@ class Simulation:
         value = float(value)
         if not (math.isfinite(value) and value > 0):
             raise ValueError(f"dt must be > 0 s, got {value}")
+        # time = t_base + (steps - steps_base) dt: independent of how runs are chunked
+        self._t_base, self._steps_base = self.stats.time, self.stats.steps
         self._dt = value
 
     def _impact_velocity(self, impact_velocity):
@@ -570,7 +574,7 @@ class Simulation:
             else:
                 self._stage = 0
         self.stats.steps += nsteps
-        self.stats.time += nsteps * self._dt
+        self.stats.time = self._t_base + (self.stats.steps - self._steps_base) * self._dt
 
     def run(self, steps: int, callbacks=(), progress: bool = False) -> None:
         """Advance ``steps`` velocity-Verlet steps; callbacks run after steps (see module doc)."""
@@ -700,7 +704,8 @@ class Simulation:
                 "stats": {k: getattr(self.stats, k) for k in
                           ("steps", "time", "rebuilds", "min_contact_time", "steps_per_contact",
                            "warnings")},
-                "hist_names": list(self._km.history_names), "format": 1}
+                "hist_names": list(self._km.history_names), "format": 1,
+                "time_base": [self._t_base, self._steps_base]}
         arrays["meta"] = np.array(json.dumps(meta))
         path = os.fspath(path)
         d = os.path.dirname(os.path.abspath(path))
@@ -728,6 +733,7 @@ class Simulation:
             sim._has_drag = meta["has_drag"]
             for k, v in meta["stats"].items():
                 setattr(sim.stats, k, v)
+            sim._t_base, sim._steps_base = meta["time_base"]
             sim._validate()
             sim._setup_contacts()
             sim._wall_arrays()

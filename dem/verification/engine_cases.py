@@ -66,8 +66,12 @@ def _impact(n_per_contact: int, restitution: float | None, v0: float = 1.0):
                        restitution=restitution)
     sim = dem.Simulation()
     sim.add_material(mat)
-    sim.set_contact("glass", "glass", law="hertz",
-                    damping="thornton" if restitution is not None else "none")
+    # the damped run uses the hertz-mindlin kernels (frictionless here) so that the test
+    # suite compiles one model fewer
+    if restitution is None:
+        sim.set_contact("glass", "glass", law="hertz")
+    else:
+        sim.set_contact("glass", "glass", law="hertz-mindlin", damping="thornton")
     m = mat.density * 4.0 / 3.0 * math.pi * R ** 3
     Es = 1.0 / (2.0 * (1.0 - mat.nu ** 2) / mat.E)
     tc = hertz_duration(R, m, Es, v0)
