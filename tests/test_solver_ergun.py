@@ -1,4 +1,5 @@
 """solver-ergun: the fixed-bed pressure drop of demfoamSolver against Ergun (issue 2)."""
+import pytest
 from coupler.verification.solver_cases import ERGUN, ergun_dp, ergun_ksl_pgf, solver_ergun
 
 
@@ -20,3 +21,9 @@ def test_solver_ergun_quick():
     assert abs(m["ratio_FDB_sameKsl_to_PGF"] / ERGUN["eps"] - 1) < 0.01
     # the reported pressure is physical: it holds rho g L on top of Ergun
     assert abs(m["hydrostatic_part_Pa"] - ref["hydrostatic_part_Pa"]) < tol["hydrostatic_part_Pa"]
+
+
+@pytest.mark.slow
+def test_solver_ergun_full():
+    res = solver_ergun(quick=False)
+    assert res["passed"], res["metrics"]

@@ -1,5 +1,6 @@
 """solver-mass: continuity d(eps)/dt + div(eps u) = 0 in a closed box (issue 2)."""
 import numpy as np
+import pytest
 
 from coupler.verification.solver_cases import _cell_centres, mass_fields, solver_mass
 
@@ -21,3 +22,9 @@ def test_solver_mass_quick():
     assert m["max_rel_global_continuity_error"] < 1e-8
     # computed here from the written face fluxes, not from the solver's own log
     assert m["max_rel_continuity_error_from_phi"] < 1e-8
+
+
+@pytest.mark.slow
+def test_solver_mass_full():
+    res = solver_mass(quick=False)
+    assert res["passed"], res["metrics"]

@@ -14,6 +14,7 @@ import numpy as np
 
 from coupler.bridges import FileBridge, MPIBridge
 from coupler.bridges.foamcase import FOAM_CASES, prepare_case
+from coupler.bridges.prescribed import run_prescribed
 
 # solver-ergun: the issue's column and powder
 ERGUN = dict(eps=0.404, d=50e-6, rho=1.205, mu=1.8e-5, L=0.010, U_sup=0.002)
@@ -38,13 +39,7 @@ def _gravity(case: Path) -> np.ndarray:
     return np.array([float(v) for v in m.group(1).split()])
 
 
-def _run(bridge, fields_at, nsteps: int) -> list[dict]:
-    """Drive a bridge with prescribed fields for steps 0..nsteps; returns the fluid dicts."""
-    out = []
-    with bridge:
-        for k in range(nsteps + 1):
-            out.append(bridge.exchange(k, fields_at(k, k * bridge.dt, bridge.n_cells)))
-    return out
+_run = run_prescribed
 
 
 def _uniform(eps, ksl):
