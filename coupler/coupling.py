@@ -74,6 +74,7 @@ class CouplingSettings:
         if int(self.coupling_interval) != self.coupling_interval or self.coupling_interval < 1:
             raise ValueError(f"coupling_interval = {self.coupling_interval} must be an integer >= 1")
         self.coupling_interval = int(self.coupling_interval)
+        self.dem_dt, self.end_time = float(self.dem_dt), float(self.end_time)
         if not (self.dem_dt > 0 and math.isfinite(self.dem_dt)):
             raise ValueError(f"dem_dt = {self.dem_dt} must be finite and > 0 [s]")
         if self.void_fraction not in vf.MODELS:
