@@ -242,13 +242,47 @@ def run_case(case, *, bridge: str | None = None, nprocs: int | None = None, end_
     except BaseException:
         br._abort()
         raise
-    summary = {"case": case.name, "end_time": run.time, "coupling_steps": run.timings.steps,
+    summary = {"case": case.name, "end_time": run.time, "nprocs": s.nprocs, "bridge": s.bridge, "coupling_steps": run.timings.steps,
                "timings_per_step_s": run.timings.per_step(), "eps_clips": run.clips,
                "clipped_volume_m3": run.clipped_volume, "last_momentum_balance": run.last_balance,
                "last_solid_volume_error": run.last_vf.conservation_error if run.last_vf else None,
                "pressure_drop_Pa": float(run.fluid.get("dp", float("nan")))}
     (case / "coupling_summary.json").write_text(json.dumps(summary, indent=1))
     return summary
+
+
+def post_process(case, nprocs: int = 1, out=sys.stdout) -> dict:
+    """Fluid VTK (foamToVTK, after reconstructPar for a decomposed case) at the written times,
+    the pressure-drop history as a PNG, and the list of outputs."""
+    from .bridges.foamcase import run_utility
+
+    case = Path(case).resolve()
+    if nprocs > 1 and (case / "processor0").is_dir():
+        run_utility(case, "reconstructPar", "-newTimes", timeout=600)
+    run_utility(case, "foamToVTK", timeout=600)
+    res = {"fluid_vtk": str(case / "VTK"), "particles_pvd": str(case / "dem" / "particles.pvd")}
+    dpf = case / "postProcessing" / "pressureDrop.dat"
+    if dpf.is_file():
+        data = np.loadtxt(dpf, ndmin=2)
+        if data.size:
+            import matplotlib
+
+            matplotlib.use("Agg")
+            import matplotlib.pyplot as plt
+
+            fig, ax = plt.subplots(figsize=(5, 3.2))
+            ax.plot(data[:, 0], data[:, 3])
+            ax.set_xlabel("time [s]")
+            ax.set_ylabel("p_in - p_out [Pa]")
+            ax.set_title(f"{case.name}: pressure drop")
+            fig.tight_layout()
+            fig.savefig(case / "postProcessing" / "pressureDrop.png", dpi=120)
+            plt.close(fig)
+            res["pressure_drop_png"] = str(case / "postProcessing" / "pressureDrop.png")
+            res["final_pressure_drop_Pa"] = float(data[-1, 3])
+    print(f"[run_case] ParaView: open {res['fluid_vtk']}/*.vtm (fluid) and {res['particles_pvd']} "
+          "(particles, same times)", file=out)
+    return res
 
 
 def main(argv=None) -> int:
@@ -261,9 +295,13 @@ def main(argv=None) -> int:
     ap.add_argument("--end-time", type=float, help="[s] overrides coupling.end_time")
     ap.add_argument("--restart", action="store_true", help="continue from the last written time")
     ap.add_argument("--timeout", type=float, default=60.0, help="[s] bridge timeout")
+    ap.add_argument("--no-post", action="store_true", help="skip foamToVTK and the plots")
     a = ap.parse_args(argv)
     summary = run_case(a.case, bridge=a.bridge, nprocs=a.nprocs, end_time=a.end_time, restart=a.restart,
                        timeout=a.timeout)
+    if not a.no_post:
+        summary["post"] = post_process(a.case, summary["nprocs"])
+        (Path(a.case) / "coupling_summary.json").write_text(json.dumps(summary, indent=1))
     print(json.dumps(summary))
     return 0
 
