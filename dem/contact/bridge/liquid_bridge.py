@@ -18,7 +18,8 @@ force (positive = repulsive):
 
 It works on top of any normal law or alone (``normal="none"``: no solid force, touching when
 the spheres overlap). The liquid is accounted per bridge: :func:`liquid_in_bridges` sums V over
-the live bridges of a simulation. History: lb_on (1 while the bridge exists), lb_phi (phi1).
+the live bridges of a simulation. History: lb_on (1 while the bridge exists), lb_phi
+(phi1), lb_vol (its liquid [m^3]).
 """
 import math
 
@@ -148,10 +149,12 @@ def liquid_bridge(alpha, vn, nx, ny, nz, R1, R2, Rs, ms, dt, touching, pp, h):
         if not touching:
             return 0.0, False
         h[H_lb_on] = 1.0
+        h[H_lb_vol] = pp[P_bridge_volume]
     S = -alpha
     if S > pp[P_bridge_rupture]:
         h[H_lb_on] = 0.0
         h[H_lb_phi] = 0.0
+        h[H_lb_vol] = 0.0
         return 0.0, False
     f = 0.0
     gam = pp[P_surface_tension]
@@ -200,25 +203,20 @@ def _reach(p, ctx):
 
 
 def liquid_in_bridges(sim) -> float:
-    """Liquid volume [m^3] held in the live bridges of ``sim`` (sum of bridge_volume)."""
+    """Liquid volume [m^3] held in the live bridges of ``sim`` (each bridge carries the
+    bridge_volume of its material pair in its history from formation to rupture)."""
     c = sim.contacts(touching_only=False)
     names = list(c["history_names"])
-    if "lb_on" not in names or len(c["i"]) == 0:
+    if "lb_vol" not in names or len(c["i"]) == 0:
         return 0.0
-    on = np.asarray(c["history"])[:, names.index("lb_on")] != 0.0
-    vol = np.asarray(c.get("bridge_volume", np.zeros(len(on))))
-    if "bridge_volume" not in c:
-        vol = np.array([sim.pair_parameter(int(i), int(j), "bridge_volume")
-                        for i, j in zip(c["i"][on], c["j"][on])])
-        return float(vol.sum())
-    return float(vol[on].sum())
+    return float(np.asarray(c["history"])[:, names.index("lb_vol")].sum())
 
 
 register(ContactLaw(slot="bridge", name="liquid-bridge", kernel=liquid_bridge,
                     helpers=(lb_omc, lb_half, lb_cap, lb_rho, lb_volume, lb_solve),
                     params=("bridge_volume", "surface_tension", "contact_angle", "viscosity",
                             "bridge_min_gap", "bridge_rupture"),
-                    history=("lb_on", "lb_phi"),
+                    history=("lb_on", "lb_phi", "lb_vol"),
                     defaults={"surface_tension": 0.0, "contact_angle": 0.0, "viscosity": 0.0},
                     derive=_derive, reach=_reach,
                     doc="pendular liquid bridge: toroidal capillary force + viscous force"))

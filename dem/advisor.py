@@ -1,0 +1,392 @@
+"""Physics advisor: which contact mechanisms matter in a scene, which laws to use, which dt.
+
+``python -m dem.advisor CASE`` (``scripts/advise.sh CASE``) or :func:`advise` from Python. CASE
+is a DEM scene file (``demDict.json``, the format of ``dem/scene.py``), a case's DEM settings
+file (a JSON with a ``particles`` block such as ``foam_cases/fluidisedBed/bed.json``) or a case
+directory holding one of them. Read from it: materials (E, nu, density and the optional
+``yield_pressure`` [Pa], ``interface_energy`` Gamma [J/m^2] or ``surface_energy`` gamma
+(Gamma = 2 gamma), ``z0`` [m], liquid ``bridge_volume`` [m^3], ``surface_tension`` [N/m],
+``contact_angle`` [rad], ``viscosity`` [Pa s]), particle radii, gravity, the expected impact
+speed (``impact_velocity`` anywhere in the ``dem``/``timestep``/``advisor`` blocks; otherwise
+the free-fall speed over one diameter, stated) and the gas (``gas``: density, viscosity).
+
+For each particle material (pairs of equal particles, R* = R/2, m* = m/2, and particle-wall,
+R* = R, m* = m) it reports, with formulas in :data:`FORMULAS`:
+
+- Bond number K = pull-off force / weight (JKR 1.5 pi Gamma R*, DMT 2 pi Gamma R*, capillary
+  2 pi gamma R cos(theta) for two spheres of radius R);
+- V / V_y, the impact speed over the yield velocity (Thornton 1997);
+- the Tabor parameter mu = (R* Gamma^2/(E*^2 z0^3))^(1/3) (z0 = 0.4 nm unless given);
+- the capillary number Ca = eta V / gamma;
+- Stokes numbers St = m* V/(6 pi eta R*^2) for the liquid bridge (ln of the viscous
+  approach-distance ratio) and for the gas (gas lubrication, Davis et al. 1986), and the gas
+  relaxation time tau_p = rho_p d^2/(18 mu_g);
+- the time step each active mechanism needs, and the laws it would choose, with reasons.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import re
+import sys
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from dem.contact.theory import adhesion, plastic
+
+Z0_DEFAULT = 4.0e-10          # [m] equilibrium separation of the Lennard-Jones potential
+STEPS_PER_CONTACT = 30        # dt = t_c / 30: ~0.5 % on restitution (the engine's dt study)
+K_MATTERS = 0.1               # Bond number above which cohesion changes the packing
+FORMULAS = {
+    "K": "pull-off / (m g)",
+    "V/V_y": "V / V_y, V_y = sqrt(2 (8/15) E* sqrt(R*) alpha_y^(5/2) / m*)",
+    "tabor": "(R* Gamma^2 / (E*^2 z0^3))^(1/3)",
+    "Ca": "eta V / gamma",
+    "St_liquid": "m* V / (6 pi eta R*^2)",
+    "St_gas": "m* V / (6 pi mu_g R*^2)",
+    "tau_p": "rho_p d^2 / (18 mu_g)",
+    "dt_rayleigh": "pi R sqrt(rho/G) / (0.1631 nu + 0.8766)",
+    "dt_hertz": "2.868 (m*^2/(R* E*^2 V))^(1/5) / 30",
+    "dt_plastic": "min(t_hertz, pi sqrt(m*/(pi p_y R*))) / 30",
+    "dt_adhesion": "alpha_f / (50 V) and 2 pi sqrt(m*/k_jkr) / 30, k_jkr = 18 N_c R*/(5 a0^2)",
+    "dt_viscous": "0.2 * 2 m* S_min / (6 pi eta R*^2)",
+}
+
+
+@dataclass
+class MaterialInput:
+    name: str
+    E: float
+    nu: float
+    density: float
+    radius: float
+    extra: dict = field(default_factory=dict)
+
+
+@dataclass
+class SceneInput:
+    source: str
+    materials: list
+    gravity: float = 9.81
+    impact_velocity: float | None = None
+    gas: dict | None = None
+    wall: dict | None = None            # E, nu of the wall material
+    notes: list = field(default_factory=list)
+
+
+def _estar(E1, nu1, E2, nu2):
+    return 1.0 / ((1 - nu1 ** 2) / E1 + (1 - nu2 ** 2) / E2)
+
+
+def _find(d, key):
+    """First value of ``key`` in nested dicts (depth-first), or None."""
+    if isinstance(d, dict):
+        if key in d and not isinstance(d[key], dict):
+            return d[key]
+        for v in d.values():
+            r = _find(v, key)
+            if r is not None:
+                return r
+    return None
+
+
+def _from_scene(data: dict, path: Path) -> SceneInput:
+    """The engine's scene format (dem/scene.py): materials list, contacts, particles block."""
+    mats = {m["name"]: m for m in data["materials"]}
+    entries = data.get("particles", [])
+    if isinstance(entries, dict):
+        entries = [entries]
+    radii: dict[str, list] = {}
+    for e in entries:
+        name = e.get("material", next(iter(mats)))
+        if "radius" in e:
+            radii.setdefault(name, []).append(float(np.mean(e["radius"])))
+        elif "diameter" in e:
+            radii.setdefault(name, []).append(0.5 * float(np.mean(e["diameter"])))
+        elif "file" in e:
+            with np.load(path.parent / e["file"]) as f:
+                radii.setdefault(name, []).append(float(np.mean(f["radius"])))
+    radii = {k: float(np.mean(v)) for k, v in radii.items()}
+    if not radii:
+        raise ValueError(f"{path}: no particle radius found in the 'particles' block")
+    contacts = data.get("contacts", [])
+    out = []
+    for name, r in radii.items():
+        m = mats[name]
+        extra = {k: v for k, v in m.items() if k not in ("name", "E", "nu", "density")}
+        for c in contacts:
+            if list(c.get("materials", [])) == [name, name]:
+                extra.update({k: v for k, v in c.items() if k != "materials"})
+        out.append(MaterialInput(name, float(m["E"]), float(m["nu"]), float(m["density"]), r, extra))
+    g = data.get("gravity", [0, 0, -9.81])
+    wall = None
+    for w in data.get("walls", []):
+        wm = mats.get(w.get("material"))
+        if wm is not None:
+            wall = {"E": float(wm["E"]), "nu": float(wm["nu"])}
+            break
+    v = _find({k: data.get(k) for k in ("advisor", "timestep", "dem")}, "impact_velocity")
+    return SceneInput(str(path), out, float(np.linalg.norm(g)), v, data.get("gas"), wall)
+
+
+def _from_settings(data: dict, path: Path) -> SceneInput:
+    """A case's DEM settings with a single ``particles`` block (e.g. fluidisedBed/bed.json)."""
+    p = data["particles"]
+    E = float(p["E"])
+    notes = []
+    E_run = _find(data.get("stiffness", {}), "E_run")
+    if E_run is not None and float(E_run) != E:
+        notes.append(f"the run uses a reduced E = {float(E_run):.3g} Pa (physical {E:.3g} Pa); "
+                     f"the numbers below use the run value")
+        E = float(E_run)
+    extra = {k: v for k, v in p.items() if k not in ("E", "nu", "density", "diameter", "radius")}
+    r = float(p["radius"]) if "radius" in p else 0.5 * float(p["diameter"])
+    mat = MaterialInput("particles", E, float(p["nu"]), float(p["density"]), r, extra)
+    wall = None
+    if "walls" in data and "E" in data["walls"]:
+        wall = {"E": E if E_run is not None else float(data["walls"]["E"]),
+                "nu": float(data["walls"]["nu"])}
+    v = _find({k: data.get(k) for k in ("advisor", "dem")}, "impact_velocity")
+    return SceneInput(str(path), [mat], 9.81, v, data.get("gas"), wall, notes)
+
+
+def load_input(case: str | Path) -> SceneInput:
+    """Find and parse the scene or DEM settings of a case (file or directory)."""
+    path = Path(case)
+    if path.is_dir():
+        cands = [path / "demDict.json", *sorted(path.glob("*.json"))]
+        for c in cands:
+            if c.is_file():
+                try:
+                    data = json.loads(c.read_text())
+                except json.JSONDecodeError:
+                    continue
+                if isinstance(data, dict) and ("materials" in data or "particles" in data
+                                               or "materials" in data.get("scene", {})):
+                    path = c
+                    break
+        else:
+            raise FileNotFoundError(f"{case}: no DEM scene (demDict.json) or settings JSON with "
+                                    f"a 'particles' block: this case has no particles")
+    data = json.loads(path.read_text())
+    if "materials" not in data and isinstance(data.get("scene"), dict) \
+            and "materials" in data["scene"]:
+        # a coupled case: the scene block plus a particles block (material, diameter)
+        data = {**data["scene"], "particles": data.get("particles", {}),
+                **{k: data[k] for k in ("gas", "advisor", "dem") if k in data}}
+    if "materials" in data:
+        si = _from_scene(data, path)
+    elif "particles" in data:
+        si = _from_settings(data, path)
+    else:
+        raise ValueError(f"{path}: neither a scene (materials) nor DEM settings (particles)")
+    if si.gas is None:
+        si.gas = _gas_from_foam(path.parent / "constant" / "transportProperties")
+    return si
+
+
+def _gas_from_foam(tp: Path) -> dict | None:
+    """Fluid density and dynamic viscosity from an OpenFOAM transportProperties (rho, nu)."""
+    if not tp.is_file():
+        return None
+    vals = {}
+    for key in ("rho", "nu"):
+        m = re.search(rf"^\s*{key}\s+(?:\[[^\]]*\]\s*)?([-+0-9.eE]+)\s*;", tp.read_text(), re.M)
+        if m:
+            vals[key] = float(m.group(1))
+    if len(vals) < 2:
+        return None
+    return {"density": vals["rho"], "viscosity": vals["rho"] * vals["nu"]}
+
+
+def _gamma(extra: dict) -> float | None:
+    if extra.get("interface_energy") is not None:
+        return float(extra["interface_energy"])
+    if extra.get("surface_energy") is not None:
+        return 2.0 * float(extra["surface_energy"])
+    return None
+
+
+def analyse(si: SceneInput) -> dict:
+    """The numbers and the choice, per material: ``{"materials": {name: {...}}, "notes"}``."""
+    result = {"source": si.source, "notes": list(si.notes), "materials": {}}
+    for m in si.materials:
+        res: dict = {}
+        G = m.E / (2 * (1 + m.nu))
+        mass = 4.0 / 3.0 * math.pi * m.density * m.radius ** 3
+        V = si.impact_velocity
+        if V is None:
+            V = math.sqrt(2 * si.gravity * 2 * m.radius) if si.gravity > 0 else 1.0
+            result["notes"].append(f"{m.name}: no impact_velocity given; using the free-fall speed "
+                                   f"over one diameter, {V:.3g} m/s")
+        V = float(V)
+        E_pp = _estar(m.E, m.nu, m.E, m.nu)
+        wall = si.wall or {"E": m.E, "nu": m.nu}
+        E_pw = _estar(m.E, m.nu, wall["E"], wall["nu"])
+        pairs = {"particle-particle": (E_pp, 0.5 * m.radius, 0.5 * mass),
+                 "particle-wall": (E_pw, m.radius, mass)}
+        res["inputs"] = {"radius": m.radius, "mass": mass, "E": m.E, "nu": m.nu,
+                         "density": m.density, "impact_velocity": V}
+        weight = mass * si.gravity
+        dt = {"rayleigh": math.pi * m.radius * math.sqrt(m.density / G) / (0.1631 * m.nu + 0.8766)}
+        t_h = min(2.868 * (ms * ms / (Rs * Es * Es * V)) ** 0.2 for Es, Rs, ms in pairs.values())
+        dt["hertz"] = t_h / STEPS_PER_CONTACT
+        Gam = _gamma(m.extra)
+        py = m.extra.get("yield_pressure")
+        if py is None and m.extra.get("yield_stress") is not None:
+            py = 2.8 * float(m.extra["yield_stress"])
+            result["notes"].append(f"{m.name}: p_y = 2.8 sigma_y (constraint factor, 2.4-3.0)")
+        # plasticity
+        if py is not None:
+            vy = {k: plastic.yield_velocity(Es, Rs, ms, float(py)) for k, (Es, Rs, ms) in pairs.items()}
+            res["V_y"] = vy
+            res["V/V_y"] = {k: V / v for k, v in vy.items()}
+            t_p = min(math.pi * math.sqrt(ms / (math.pi * float(py) * Rs)) for _, Rs, ms in pairs.values())
+            dt["plastic"] = min(t_h, t_p) / STEPS_PER_CONTACT
+        # adhesion
+        pull = {}
+        if Gam is not None:
+            z0 = float(m.extra.get("z0", Z0_DEFAULT))
+            res["tabor"] = {k: adhesion.tabor_parameter(Rs, Gam, Es, z0) for k, (Es, Rs, _) in pairs.items()}
+            res["z0"] = z0
+            regime = adhesion.adhesion_regime(res["tabor"]["particle-particle"])
+            res["adhesion_regime"] = regime
+            fac = 2.0 if regime == "dmt" else 1.5
+            pull["adhesion"] = fac * math.pi * Gam * 0.5 * m.radius
+            vs = {k: adhesion.capture_velocity(Es, Rs, ms, Gam) for k, (Es, Rs, ms) in pairs.items()}
+            res["V_s"] = vs
+            res["V/V_s"] = {k: V / v for k, v in vs.items()}
+            c = adhesion.jkr_constants(E_pp, 0.5 * m.radius, Gam)
+            k_jkr = 18.0 * c["N_c"] * 0.5 * m.radius / (5.0 * c["a0"] ** 2)
+            dt["adhesion"] = min(c["alpha_f"] / (50.0 * V),
+                                 2 * math.pi * math.sqrt(0.5 * mass / k_jkr) / STEPS_PER_CONTACT)
+        # liquid bridges
+        gam_l = m.extra.get("surface_tension")
+        eta_l = m.extra.get("viscosity")
+        if m.extra.get("bridge_volume") is not None:
+            th = float(m.extra.get("contact_angle", 0.0))
+            if gam_l:
+                pull["capillary"] = 2.0 * math.pi * float(gam_l) * m.radius * math.cos(th)
+            if eta_l:
+                Rs, ms = 0.5 * m.radius, 0.5 * mass
+                res["St_liquid"] = ms * V / (6 * math.pi * float(eta_l) * Rs ** 2)
+                smin = float(m.extra.get("bridge_min_gap", 1e-3 * Rs))
+                dt["viscous"] = 0.2 * 2 * ms * smin / (6 * math.pi * float(eta_l) * Rs ** 2)
+                if gam_l:
+                    res["Ca"] = float(eta_l) * V / float(gam_l)
+        res["pull_off"] = pull
+        res["weight"] = weight
+        res["K"] = {k: f / weight for k, f in pull.items()} if weight > 0 else {}
+        if si.gas:
+            mu_g = float(si.gas["viscosity"])
+            res["tau_p"] = m.density * (2 * m.radius) ** 2 / (18 * mu_g)
+            res["St_gas"] = 0.5 * mass * V / (6 * math.pi * mu_g * (0.5 * m.radius) ** 2)
+        res["dt"] = dt
+        res["choice"] = _choose(res, m)
+        result["materials"][m.name] = res
+    return result
+
+
+def _choose(res: dict, m: MaterialInput) -> dict:
+    """The laws per slot with the reason for each."""
+    why = []
+    K = max(res["K"].values(), default=0.0)
+    plastic_on = "V/V_y" in res and max(res["V/V_y"].values()) > 1.0
+    adhesive = "adhesion" in res["pull_off"] and (res["K"].get("adhesion", 0.0) > K_MATTERS
+                                                  or min(res["V/V_s"].values()) < 10.0)
+    if plastic_on:
+        why.append(f"impacts reach {max(res['V/V_y'].values()):.3g} V_y: plastic dissipation "
+                   f"sets the restitution (Thornton 1997)")
+    elif "V/V_y" in res:
+        why.append(f"impacts stay below the yield velocity ({max(res['V/V_y'].values()):.3g} V_y): "
+                   f"elastic")
+    if adhesive:
+        reg = res["adhesion_regime"]
+        normal = ("jkr-plastic" if plastic_on else "jkr") if reg != "dmt" else "dmt"
+        why.append(f"cohesion matters: K = {res['K']['adhesion']:.3g}, V/V_s = "
+                   f"{min(res['V/V_s'].values()):.3g}; Tabor mu = {res['tabor']['particle-particle']:.3g}"
+                   f" -> {reg.upper()}" + (" (Maugis regime: JKR is the nearer limit)" if reg == "maugis" else ""))
+        tangential = "savkoor-briggs" if normal != "dmt" else "none"
+        damping = "none"
+    else:
+        if "adhesion" in res["pull_off"]:
+            why.append(f"adhesion negligible: K = {res['K']['adhesion']:.3g} <= {K_MATTERS}, "
+                       f"V >= 10 V_s")
+        normal = "thornton-plastic" if plastic_on else "hertz"
+        tangential = "mindlin-deresiewicz"
+        damping = "none" if plastic_on else ("thornton" if m.extra.get("restitution", 1.0) < 1.0 else "none")
+    bridge = "none"
+    if "capillary" in res["pull_off"] or "St_liquid" in res:
+        bridge = "liquid-bridge"
+        msg = f"pendular liquid: capillary K = {res['K'].get('capillary', 0.0):.3g}"
+        if "St_liquid" in res:
+            msg += (f", St = {res['St_liquid']:.3g} (a viscous approach from gap h stops at "
+                    f"h exp(-St))")
+        if "Ca" in res:
+            msg += f", Ca = {res['Ca']:.3g} ({'viscous' if res['Ca'] > 1 else 'capillary'} forces dominate)"
+        why.append(msg)
+    if "St_gas" in res:
+        why.append(f"gas: St = {res['St_gas']:.3g} ({'gas lubrication negligible' if res['St_gas'] > 10 else 'gas lubrication damps collisions: consider it'}), "
+                   f"tau_p = {res['tau_p']:.3g} s (drag is implicit in the engine: no dt limit)")
+    if K <= K_MATTERS and not adhesive and bridge == "none":
+        why.append("dry, cohesionless contacts" if not res["pull_off"] else "")
+    dt_active = {k: v for k, v in res["dt"].items()}
+    return {"normal": normal, "damping": damping, "tangential": tangential, "bridge": bridge,
+            "dt": min(dt_active.values()), "dt_limited_by": min(dt_active, key=dt_active.get),
+            "why": [w for w in why if w]}
+
+
+def advise(case: str | Path) -> dict:
+    """Analyse a case (path) and return the result dict of :func:`analyse`."""
+    return analyse(load_input(case))
+
+
+def format_report(result: dict) -> str:
+    lines = [f"physics advisor: {result['source']}"]
+    for name, r in result["materials"].items():
+        i = r["inputs"]
+        lines.append(f"material {name}: R = {i['radius']:.4g} m, rho = {i['density']:.4g} kg/m^3, "
+                     f"E = {i['E']:.4g} Pa, nu = {i['nu']:.3g}, V = {i['impact_velocity']:.4g} m/s")
+        lines.append(f"  weight m g = {r['weight']:.4g} N")
+        for k, v in r["pull_off"].items():
+            lines.append(f"  pull-off ({k}) = {v:.4g} N -> Bond number K = {r['K'][k]:.4g}")
+        if not r["pull_off"]:
+            lines.append("  Bond number K = 0 (no interface_energy / liquid given)")
+        for key in ("V/V_y", "V/V_s", "tabor"):
+            if key in r:
+                lines.append(f"  {key:6s} " + ", ".join(f"{k}: {v:.4g}" for k, v in r[key].items()))
+        for key in ("Ca", "St_liquid", "St_gas", "tau_p"):
+            if key in r:
+                lines.append(f"  {key} = {r[key]:.4g}   [{FORMULAS[key]}]")
+        lines.append("  time step needed per mechanism [s]: "
+                     + ", ".join(f"{k} {v:.3g}" for k, v in r["dt"].items()))
+        c = r["choice"]
+        lines.append(f"  choose: normal={c['normal']} damping={c['damping']} "
+                     f"tangential={c['tangential']} bridge={c['bridge']}; dt <= {c['dt']:.3g} s "
+                     f"({c['dt_limited_by']})")
+        for w in c["why"]:
+            lines.append(f"    because {w}")
+    for n in result["notes"]:
+        lines.append(f"note: {n}")
+    return "\n".join(lines)
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(prog="scripts/advise.sh", description=__doc__.splitlines()[0])
+    ap.add_argument("case", help="case directory, scene file (demDict.json) or DEM settings JSON")
+    ap.add_argument("--json", action="store_true", help="print the result as JSON")
+    args = ap.parse_args(argv)
+    try:
+        result = advise(args.case)
+    except FileNotFoundError as exc:
+        print(f"physics advisor: {exc}")
+        return 0 if Path(args.case).is_dir() else 2
+    print(json.dumps(result, default=float) if args.json else format_report(result))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
