@@ -150,6 +150,7 @@ class Timings:
     voidfraction_forces: float = 0.0
     exchange: float = 0.0
     fluid: float = 0.0
+    exchange_fields: float = 0.0
     steps: int = 0
 
     def per_step(self) -> dict:
@@ -260,6 +261,7 @@ class CoupledRun:
         tm.dem += t2 - t1
         tm.voidfraction_forces += (t1 - t0) + (t3 - t2) - t_ex
         tm.exchange += t_ex + self._bridge_transfer_time(t4 - t3)
+        tm.exchange_fields += t_ex
         tm.fluid += (t4 - t3) - self._bridge_transfer_time(t4 - t3)
         tm.steps += 1
         self.step += 1
@@ -279,8 +281,19 @@ class CoupledRun:
         """Handshake (if not done) then ``n_steps`` coupling steps (default: up to end_time)."""
         if n_steps is None:
             n_steps = int(round((self.s.end_time - self.t0) / self.s.fluid_dt))
-        if self.fluid is None:
-            self.handshake()
+        try:
+            if self.fluid is None:
+                self.handshake()
+            self._loop(n_steps, write_every)
+        except BaseException:
+            # never leave the solver waiting on a partner that has given up
+            abort = getattr(self.bridge, "_abort", None)
+            if abort is not None:
+                abort()
+            raise
+        return self.fluid
+
+    def _loop(self, n_steps: int, write_every: int):
         wall0 = time.perf_counter()
         last = wall0
         for k in range(n_steps):
@@ -296,4 +309,3 @@ class CoupledRun:
                 print(f"[coupling] t = {self.time:.6g} s  step {done}/{n_steps}  {rate:.2f} steps/s  "
                       f"ETA {eta:.0f} s{clip}", file=self.out, flush=True)
                 last = now
-        return self.fluid

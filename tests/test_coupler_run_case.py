@@ -57,3 +57,32 @@ def test_run_case_outputs_and_bitwise_restart(tmp_path):
     xb, vb = _restart_state(part, 1.2e-4)
     assert np.array_equal(xa, xb) and np.array_equal(va, vb)
     assert np.abs(va).max() > 0
+
+
+def test_dead_solver_stops_the_coupled_run_within_seconds(tmp_path):
+    import time
+
+    import pytest
+
+    from coupler.bridges import BridgeError
+    from coupler.case import build_simulation, make_bridge, prepare_mesh
+    from coupler.coupling import CoupledRun, CouplingSettings, read_case_settings, read_transport
+    from coupler.mesh import load_mesh
+
+    case = _case(tmp_path / "dead")
+    cfg = read_case_settings(case)
+    s = CouplingSettings.from_dict(cfg["coupling"])
+    prepare_mesh(case)
+    rho, mu = read_transport(case)
+    br = make_bridge("file", case, 1, s.fluid_dt, timeout=30.0)
+    br.start()
+    run = CoupledRun(build_simulation(cfg), br, load_mesh(case), s, rho, mu)
+    run.handshake()
+    br.proc.kill()
+    t0 = time.perf_counter()
+    with pytest.raises(BridgeError, match="exited"):
+        run.run(3)
+    assert time.perf_counter() - t0 < 10.0
+    with pytest.raises(ValueError, match="fluid step mismatch"):
+        from coupler.coupling import check_schedule
+        check_schedule(CouplingSettings.from_dict(dict(cfg["coupling"], dem_dt=2e-6)), case)
