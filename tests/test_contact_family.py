@@ -28,7 +28,7 @@ def probe(**kw):
 
 def test_thornton_plastic_path_matches_theory():
     py = 5e5
-    p = probe(normal="thornton-plastic", yield_pressure=py)
+    p = probe(normal="thornton-plastic", tangential="mindlin-deresiewicz", yield_pressure=py)
     a_max = 6.0 * pl.yield_point(E_STAR, R, py)["alpha_y"]
     for al in np.linspace(0, a_max, 40)[1:]:
         fn, _, on = p.step(al, 1.0)
@@ -62,8 +62,10 @@ def test_jkr_probe_follows_stable_branch_and_energy():
     assert e_law == pytest.approx(e_ref, rel=1e-7)
 
 
-def test_dmt_force():
-    p = probe(normal="dmt", interface_energy=0.1)
+def test_dmt_force_and_tabor_report():
+    with pytest.warns(RuntimeWarning, match="Tabor parameter"):
+        p = probe(normal="dmt", interface_energy=0.1)      # mu ~ 370: a JKR contact
+    assert p.params["tabor"] == pytest.approx((R * 0.01 / (E_STAR ** 2 * 4e-10 ** 3)) ** (1 / 3))
     al = 3e-7
     hertz = 4 / 3 * E_STAR * math.sqrt(R) * al ** 1.5
     assert p.step(al, 1.0)[0] == pytest.approx(hertz - 2 * math.pi * 0.1 * R, rel=1e-12)
@@ -75,7 +77,7 @@ def test_jkr_plastic_limits_and_pull_off_growth():
     # Gamma -> 0: the plastic law
     pj = probe(normal="jkr-plastic", tangential="savkoor-briggs", interface_energy=1e-12,
                yield_pressure=py)
-    pt = probe(normal="thornton-plastic", yield_pressure=py)
+    pt = probe(normal="thornton-plastic", tangential="mindlin-deresiewicz", yield_pressure=py)
     a_max = 5.0 * pl.yield_point(E_STAR, R, py)["alpha_y"]
     for al in list(np.linspace(1e-9, a_max, 20)) + list(np.linspace(a_max, 0.5 * a_max, 10)):
         assert pj.step(al, 0.0)[0] == pytest.approx(pt.step(al, 0.0)[0], rel=1e-3, abs=1e-9)
@@ -185,6 +187,15 @@ def test_contact_family_case_quick(case):
     for k in ("force_before_first_contact", "spheres_liquid_after_rupture"):
         if k in res["metrics"]:
             assert res["metrics"][k] == 0.0
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("case", sorted(cf.CASES))
+def test_contact_family_case_full(case):
+    res = cf.CASES[case](quick=False)
+    assert res["passed"], res["metrics"]
+    for k, tol in res["tolerance"].items():
+        assert cf.within(res["metrics"][k], res["reference"][k], tol), k
 
 
 # --- advisor ----------------------------------------------------------------------------

@@ -149,34 +149,44 @@ def _pull_off_force_control(quick: bool):
     k_eff = 18.0 * c["N_c"] * R / (5.0 * c["a0"] ** 2)
     T0 = 2.0 * math.pi * math.sqrt(MASS / k_eff)
     dt = T0 / 200.0
-    t_ramp = (100.0 if quick else 400.0) * T0          # time for the pull to reach N_c
-    rate = c["N_c"] / t_ramp
+    # the pull ramps to 0.98 N_c, then climbs in stairs of 0.1 % N_c, each held for ten neck
+    # periods so that the damped sphere settles: the stair on which it separates is the
+    # force-controlled pull-off force (to within about two stairs)
+    t_ramp = (30.0 if quick else 100.0) * T0
+    n_ramp = int(t_ramp / dt)
+    n_hold = int(10 * T0 / dt)
+    stair = 1e-3 * c["N_c"]
     a_eq = ad.jkr_radius_from_force(0.0, E_STAR, R, GAMMA)
     alpha0 = float(ad.jkr_overlap(a_eq, E_STAR, R, GAMMA))
     sim = _wall_scene({"law": "jkr"}, interface_energy=GAMMA)
     sim.add_particles(x=np.array([[0.0, 0.0, R - alpha0]]), radius=R, material="s")
     sim.dt = dt
     sim.set_fluid_drag(np.array([0.7 * 2.0 * math.sqrt(MASS * k_eff)]), np.zeros((1, 3)))
-    rec = {"k": 0, "ext_prev": 0.0, "fmin": 0.0, "ext_at_min": 0.0, "broken": False,
+    rec = {"k": 0, "ext_prev": 0.0, "fmin": 0.0, "ext_at_break": math.nan, "broken": False,
            "ext": [], "fc": [], "alpha": []}
+
+    def level(k):
+        if k <= n_ramp:
+            return 0.98 * c["N_c"] * k / n_ramp
+        return 0.98 * c["N_c"] + stair * (1 + (k - n_ramp) // n_hold)
 
     def pull(s):
         fc = s.state.force[0, 2] - rec["ext_prev"]        # contact force of the last step
-        if rec["k"] > 0:
-            if fc < rec["fmin"]:
-                rec["fmin"], rec["ext_at_min"] = fc, rec["ext_prev"]
+        if rec["k"] > 0 and not rec["broken"]:
+            rec["fmin"] = min(rec["fmin"], fc)
             if rec["k"] % 20 == 0:
                 rec["ext"].append(rec["ext_prev"]), rec["fc"].append(fc)
                 rec["alpha"].append(s.state.radius[0] - s.state.x[0, 2])
             if fc == 0.0 and rec["fmin"] < 0.0:
                 rec["broken"] = True
-        ext = rate * rec["k"] * dt
+                rec["ext_at_break"] = rec["ext_prev"]
+        ext = level(rec["k"])
         s.state.external_force[0, 2] = ext
         rec["ext_prev"] = ext
         rec["k"] += 1
 
     sim.add_force_callback(pull)
-    n_max = int(1.3 * t_ramp / dt)
+    n_max = n_ramp + 60 * n_hold
     while not rec["broken"] and rec["k"] < n_max:
         sim.run(2000)
     return c, rec
@@ -215,7 +225,7 @@ def jkr_pull_off(quick: bool = False) -> dict:
     c, rec = _pull_off_force_control(quick)
     c, a, f, last, first = _pull_off_displacement_control()
     metrics = {"pull_off_force_control": -rec["fmin"],
-               "applied_force_at_pull_off": rec["ext_at_min"],
+               "applied_force_at_pull_off": rec["ext_at_break"],
                "break_overlap_displacement_control": a[last],
                "break_force_displacement_control": f[last],
                "jump_in_force": f[first]}
@@ -223,9 +233,8 @@ def jkr_pull_off(quick: bool = False) -> dict:
                  "break_overlap_displacement_control": -c["alpha_f"],
                  "break_force_displacement_control": -5.0 / 9.0 * c["N_c"],
                  "jump_in_force": -8.0 / 9.0 * c["N_c"]}
-    # the applied force when the contact force peaks overshoots N_c by the ramp's lag (the
-    # escape takes a few neck periods): reported, not judged
-    tol = {"pull_off_force_control": 0.005, "break_overlap_displacement_control": 0.005,
+    tol = {"pull_off_force_control": 0.005, "applied_force_at_pull_off": 0.005,
+           "break_overlap_displacement_control": 0.005,
            "break_force_displacement_control": 0.005, "jump_in_force": 0.01}
     errs = {k: _rel(metrics[k], reference[k]) for k in reference}
     passed = rec["broken"] and all(errs[k] <= tol[k] for k in tol)
@@ -354,7 +363,7 @@ def _peel(N_load: float, quick: bool):
         rows["tpeel"] = h[names.index("sb_tpeel")]
         rows["npeel"] = h[names.index("sb_npeel")]
 
-    rec.every = 10
+    rec.every = n_steps // 400                         # end of peeling to 0.25 %
     sim.run(int(1.3 * n_steps), callbacks=[rec])
     k = int(np.argmax(np.array(rows["peeled"]) > 0))
     return {"t_crit": t_crit, "d_peel": d_peel, "T_end": rows["tpeel"],
@@ -523,7 +532,10 @@ def liquid_bridge_viscous(quick: bool = False) -> dict:
     h_stop = br.viscous_stop_distance(h0, v0, MASS, eta, R)
     tau = MASS * h_stop / (6 * math.pi * eta * R ** 2)      # velocity decay time near the stop
     dt = tau / (300.0 if quick else 1000.0)
-    sim = _wall_scene({"law": "hertz-mindlin", "bridge": "liquid-bridge", "bridge_volume": V,
+    # the bridge alone (normal "none": the sphere stops before the solids meet; the bridge on
+    # top of a solid law is tested with ContactProbe, and this shares the compiled kernels of
+    # liquid-bridge-force)
+    sim = _wall_scene({"normal": "none", "bridge": "liquid-bridge", "bridge_volume": V,
                        "surface_tension": 0.0, "viscosity": eta}, E_mod=1e9)
     sim.add_particles(x=np.array([[0.0, 0.0, R - 1e-9]]), radius=R, material="s")
     sim.dt = dt

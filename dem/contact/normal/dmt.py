@@ -9,7 +9,7 @@ the same path in and out, so this law dissipates nothing by itself (unlike JKR).
 """
 import math
 
-from dem.contact.normal.jkr import check_interface_energy
+from dem.contact.normal.jkr import check_interface_energy, report_tabor
 from dem.contact.registry import ContactLaw, register, register_preset
 
 
@@ -40,7 +40,7 @@ def dmt_contact_time(vn, Rs, ms, pp):
 
 def _derive(p, ctx):
     check_interface_energy(p)
-    return {}
+    return {"tabor": report_tabor(p, ctx, "dmt")}
 
 
 register(ContactLaw(slot="normal", name="dmt", kernel=dmt_normal,

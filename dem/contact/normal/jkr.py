@@ -92,6 +92,21 @@ def check_interface_energy(p):
     return g
 
 
+def report_tabor(p, ctx, law):
+    """Tabor parameter mu = (R* Gamma^2/(E*^2 z0^3))^(1/3) of the pair (z0 from the materials'
+    ``z0`` [m], else 0.4 nm); warns when it lies outside the law's range (DMT mu <= 0.1,
+    JKR mu >= 5; Maugis 1992). Returns mu."""
+    z0 = p.get("z0") or 4.0e-10
+    mu = (ctx.mean_radius * p["interface_energy"] ** 2 / (p["Estar"] ** 2 * z0 ** 3)) ** (1.0 / 3.0)
+    bad = (law == "dmt" and mu > 0.1) or (law != "dmt" and mu < 5.0)
+    if bad:
+        import warnings
+        warnings.warn(f"{ctx.mat_a.name}-{ctx.mat_b.name}: Tabor parameter mu = {mu:.3g} "
+                      f"(z0 = {z0:.3g} m) is outside the range of {law!r} (DMT mu <= 0.1, "
+                      f"JKR mu >= 5)", RuntimeWarning, stacklevel=2)
+    return mu
+
+
 def jkr_break_overlap(Gamma, E, R):
     """alpha_f = (3 N_c^2/(16 R* E*^2))^(1/3) [m] for R* = R."""
     nc = 1.5 * math.pi * Gamma * R
@@ -100,7 +115,7 @@ def jkr_break_overlap(Gamma, E, R):
 
 def _derive(p, ctx):
     check_interface_energy(p)
-    return {}
+    return {"tabor": report_tabor(p, ctx, "jkr")}
 
 
 def _reach(p, ctx):

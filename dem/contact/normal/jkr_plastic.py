@@ -19,7 +19,7 @@ History: jp_on (neck exists), jp_amax (a*), jp_rp (R_p), jp_ap (alpha_p).
 """
 import math
 
-from dem.contact.normal.jkr import check_interface_energy, jkr_break_overlap
+from dem.contact.normal.jkr import check_interface_energy, jkr_break_overlap, report_tabor
 from dem.contact.registry import ContactLaw, register, register_preset
 
 
@@ -101,7 +101,7 @@ def _derive(p, ctx):
     if py is None or not (py > 0.0 and math.isfinite(py)):
         raise ValueError(f"yield_pressure (limiting contact pressure p_y) must be a finite "
                          f"value > 0 Pa, got {py!r}")
-    return {}
+    return {"tabor": report_tabor(p, ctx, "jkr-plastic")}
 
 
 def _reach(p, ctx):
