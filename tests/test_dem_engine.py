@@ -122,7 +122,7 @@ def test_periodic_collision_equals_plain_collision():
 
 
 def test_semi_implicit_drag_reaches_terminal_velocity():
-    m = dem.Material("m", E=1e8, nu=0.3, density=1000.0)
+    m = dem.Material("m", E=1e8, nu=0.3, density=1000.0, restitution=0.5)
     sim = dem.Simulation(gravity=(0, 0, -9.81))
     sim.add_material(m)
     sim.add_particles([[0, 0, 0], [0.01, 0, 0]], 1e-3, "m")

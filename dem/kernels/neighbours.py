@@ -1,4 +1,7 @@
-"""Linked cells, pair search, history transfer and the per-particle incidence lists."""
+"""Linked cells, pair search, history transfer and the per-particle incidence lists.
+
+Only the pair search runs in parallel: the rest is O(pairs) work done at rebuilds only, and
+each parallel kernel costs seconds of cold compile time."""
 import math
 
 import numpy as np
@@ -115,12 +118,12 @@ def search_pairs(x, radius, pid, cell_start, lo, cs, nc, per, cut_extra, count_o
             offsets[i + 1] = cnt
 
 
-@njit(parallel=True, cache=True)
+@njit(cache=True)
 def search_walls(x, radius, wall_point, wall_normal, cut_extra, count_only, offsets, wp, ww):
     """Particle-wall pairs with signed distance < r + cut_extra, rows by particle then wall."""
     n = x.shape[0]
     nw = wall_point.shape[0]
-    for i in prange(n):
+    for i in range(n):
         cnt = 0
         w = 0 if count_only else offsets[i]
         for q in range(nw):
@@ -143,23 +146,23 @@ def prefix_sum(offsets):
         offsets[i + 1] += offsets[i]
 
 
-@njit(parallel=True, cache=True)
+@njit(cache=True)
 def pair_keys(a, b, pid, mult, pid_b):
     """int64 keys pid[a] * mult + (pid[b] if pid_b else b) of pairs (a, b)."""
     keys = np.empty(a.shape[0], np.int64)
-    for k in prange(a.shape[0]):
+    for k in range(a.shape[0]):
         keys[k] = pid[a[k]] * mult + (pid[b[k]] if pid_b else b[k])
     return keys
 
 
-@njit(parallel=True, cache=True)
+@njit(cache=True)
 def transfer_history(old_keys, old_hist, old_tc, new_keys, new_hist, new_tc):
     """Copy each new pair's history row (and t_c record) from the old list, by key; zero if new."""
     order = np.argsort(old_keys, kind="mergesort")
     sk = old_keys[order]
     m = sk.shape[0]
     width = new_hist.shape[1]
-    for k in prange(new_keys.shape[0]):
+    for k in range(new_keys.shape[0]):
         key = new_keys[k]
         lo = 0
         hi = m
@@ -201,9 +204,9 @@ def incidence(n, p1, p2, pid):
     return ptr, idx
 
 
-@njit(parallel=True, cache=True)
+@njit(cache=True)
 def _sort_rows(ptr, idx, p1, p2, pid):
-    for i in prange(ptr.shape[0] - 1):
+    for i in range(ptr.shape[0] - 1):
         for q in range(ptr[i] + 1, ptr[i + 1]):
             e = idx[q]
             ke = pid[p2[e]] if e >= 0 else pid[p1[-1 - e]]
