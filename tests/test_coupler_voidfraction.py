@@ -109,3 +109,23 @@ def test_smoothing_conserves_and_clipping_is_counted():
         vf.compute(mesh, x, r, "nearest")
     with pytest.raises(ValueError, match="radii"):
         vf.compute(mesh, x, -r)
+
+
+def test_thread_count_does_not_change_results(bed):
+    import numba
+
+    from coupler.interpolation import interpolate
+
+    mesh, x, r = bed
+    inside = mesh.locate(x) >= 0
+    field = np.random.default_rng(2).normal(size=(mesh.n_cells, 3))
+    n0 = numba.get_num_threads()
+    try:
+        out = []
+        for n in sorted({1, n0}):
+            numba.set_num_threads(n)
+            out.append((vf.compute(mesh, x, r, "analytic").eps, interpolate(mesh, field, x[inside])))
+    finally:
+        numba.set_num_threads(n0)
+    for a, b in zip(out[0], out[-1]):
+        assert np.array_equal(a, b)

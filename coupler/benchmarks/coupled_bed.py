@@ -14,7 +14,7 @@ fraction, PGF, 100 DEM steps of 1 us per fluid step). After the handshake and on
   its ExecutionTime per step. (The CPU time of the coupled solver is not used: it includes the
   polling while it waits for the particle side.)
 
-``--quick``: a 2-layer bed (6,400 spheres), 2 timed steps.
+``--quick``: a 2-layer bed (12,800 spheres), 2 timed steps.
 """
 from __future__ import annotations
 
