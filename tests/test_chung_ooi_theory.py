@@ -94,15 +94,26 @@ def test_thornton_damping_root_matches_published_fit(e):
     assert g == pytest.approx(g_fit, rel=2e-3)
 
 
-def test_no_slip_ratio_is_scale_invariant():
-    """r = Psi2/Psi1 depends on nu, e and the mass ratios only: a sphere on a rigid wall and a sphere on
-    a very heavy sphere of the same material (E* and G* both halved) give the same r."""
+def test_no_slip_ratio_two_routes_and_scale_invariance():
+    """r = Psi2/Psi1 depends on nu, e and the mass ratios only while alpha << R: a sphere on a
+    rigid wall and a sphere on a very heavy, large sphere of the same material (E*, G*
+    halved) agree, and both agree with the lumped one-mass integration (m_t = m/3.5)."""
     E, nu, rho = T.MATERIALS["al-alloy"]
     R, m = 0.1, th.sphere_mass(0.1, 2700.0)
+    I = 0.4 * m * R ** 2
     Es, Gs = th.pair_moduli(E, nu, math.inf, 0.0)
-    r_wall = th.no_slip_ratio(Es, Gs, R, m, m / 3.5, 0.2, 0.5)
-    Es2, Gs2 = th.pair_moduli(E, nu, E, nu)
-    r_pair = th.no_slip_ratio(Es2, Gs2, 0.5 * R, m, m / 3.5, 0.02, 0.5)
-    assert Es2 == pytest.approx(Es / 2) and Gs2 == pytest.approx(Gs / 2)
-    assert r_pair == pytest.approx(r_wall, rel=1e-6)
-    assert 0.0 < r_wall < 1.0
+    for e in (1.0, 0.5):
+        r_wall = th.no_slip_ratio(Es, Gs, 0.2, 0.01, 0.0, 0.0, m, I, R, e=e)
+        r_spin = th.no_slip_ratio(Es, Gs, 0.2, 0.0, -0.01 / R, 0.0, m, I, R, e=e)
+        M, RR = 1e9 * m, 1e3 * R
+        Es2, Gs2 = th.pair_moduli(E, nu, E, nu)
+        r_pair = th.no_slip_ratio(Es2, Gs2, 0.2 * 2 ** 0.5, 0.01, 0.0, 0.0, m, I, R,
+                                  M, 0.4 * M * RR ** 2, RR, e=e)
+        gam = th.thornton_gamma(e, Es, R, m, 0.2)
+        lumped = th._integrate_impact(Es, Gs, R, m, m / 3.5, gam, 0.2, 1.0)[2]
+        assert Es2 == pytest.approx(Es / 2) and Gs2 == pytest.approx(Gs / 2)
+        # alpha/R = 5e-4 here; r is sensitive to the tangential phase at release (0.8 % for e = 0.5)
+        assert r_wall == pytest.approx(lumped, abs=3e-3)
+        assert r_spin == pytest.approx(r_wall, abs=3e-3)
+        assert r_pair == pytest.approx(r_wall, abs=3e-3)
+        assert -1.0 < r_wall < 1.0

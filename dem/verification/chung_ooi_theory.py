@@ -36,6 +36,13 @@ from scipy.special import gamma as _gamma
 #: 2 * int_0^1 (1 - x^(5/2))^(-1/2) dx = 0.8 B(2/5, 1/2) = 2.94328...
 HERTZ_DURATION_FACTOR = 0.8 * _gamma(0.4) * _gamma(0.5) / _gamma(0.9)
 
+#: impulse-weighted mean overlap of an elastic Hertz impact, int N alpha dt / int N dt, over
+#: alpha_max: 0.5 B(7/5, 1/2) = 0.8176... A friction force acts at the contact plane, a
+#: distance R - alpha (sphere on a wall) from the centre, so in gross sliding the spin change
+#: is the rigid-body one times (1 - 0.8176 alpha_max / R): 2 % for test 5's polyethylene
+#: (alpha_max / R = 2.7 %), below 0.1 % in the other tests.
+HERTZ_MEAN_OVERLAP = 0.5 * _gamma(1.4) * _gamma(0.5) / _gamma(1.9)
+
 
 def shear_modulus(E: float, nu: float) -> float:
     """G = E / (2 (1 + nu)) [Pa]."""
@@ -174,15 +181,53 @@ def thornton_gamma(e: float, Es: float, Rs: float, ms: float, vn0: float = 1.0) 
     return brentq(err, 1e-9, 3.0, xtol=1e-13)
 
 
-def no_slip_ratio(E_star: float, G_star: float, R_star: float, m_star: float, m_t: float,
-                  vn: float, e: float = 1.0) -> float:
-    """r = Psi2 / Psi1 for Psi1 -> 0 (no-slip Mindlin spring, Hertz normal force).
+def no_slip_ratio(E_star: float, G_star: float, vn: float, vt: float, w1: float, w2: float,
+                  m1: float, I1: float, R1: float, m2: float = math.inf, I2: float = math.inf,
+                  R2: float = math.inf, e: float = 1.0) -> float:
+    """r = Psi2 / Psi1 for Psi1 -> 0 (no-slip Mindlin spring dT = 8 G* a ds, Hertz normal).
 
-    m_t [kg]: tangential effective mass, 1/m_t = 1/m1 + 1/m2 + R1^2/I1 + R2^2/I2 (2/7 m for a
-    solid sphere on a wall). For e < 1 the normal force carries the Thornton (2013) damping.
+    Planar impact of sphere 1 (m1 [kg], I1 [kg m^2], R1 [m]) on sphere 2 (m2 = inf: a wall)
+    along the normal n from 1 to 2 at approach speed vn [m/s]; vt [m/s] the relative
+    tangential velocity v1 - v2 of the centres along the tangent t, w1, w2 [rad/s] the spins
+    about n x t... taken so that the slip of the contact point is vt - w1 L1 - w2 L2. The
+    friction force acts at the contact plane: lever arms L1 = R1 - alpha R1/(R1+R2) and
+    L2 = R2 - alpha R2/(R1+R2) (L1 = R1 - alpha on a wall), as in a deformed sphere. For
+    e < 1 the normal force carries the Thornton (2013) damping; the tangential problem ends
+    when the total normal force vanishes (see `_integrate_impact`).
     """
-    gam = thornton_gamma(e, E_star, R_star, m_star, vn)
-    y = _integrate_impact(E_star, G_star, R_star, m_star, m_t, gam, vn, 1.0)
-    if y is None:
+    wall = not math.isfinite(m2)
+    Rs, ms = reduced(R1, R2), reduced(m1, m2)
+    s1, s2 = (1.0, 0.0) if wall else (R1 / (R1 + R2), R2 / (R1 + R2))
+    inv_m = 1.0 / m1 + (0.0 if wall else 1.0 / m2)
+    inv_i2 = 0.0 if wall else 1.0 / I2
+    R2w = 0.0 if wall else R2
+    gam = thornton_gamma(e, E_star, Rs, ms, vn)
+
+    def force(y):
+        ap = max(y[0], 0.0)
+        a = math.sqrt(Rs * ap)
+        return 4.0 / 3.0 * E_star * a * ap + 2.0 * gam * math.sqrt(ms * 2.0 * E_star * a) * y[1], a
+
+    def rhs(t, y):
+        alpha, v, u, o1, o2, T = y
+        fn, a = force(y)
+        L1, L2 = R1 - max(alpha, 0.0) * s1, R2w - max(alpha, 0.0) * s2
+        slip = u - o1 * L1 - o2 * L2
+        return [v, -max(fn, 0.0) / ms, -T * inv_m, L1 * T / I1, L2 * T * inv_i2,
+                8.0 * G_star * a * slip]
+
+    def released(t, y):
+        return force(y)[0] if y[1] < 0.0 else 1.0
+    released.terminal, released.direction = True, -1
+    s0 = vt - w1 * R1 - w2 * R2w
+    t_end = 4.0 * hertz_impact(E_star, Rs, ms, vn)["duration"]
+    scale = abs(s0) + vn
+    sol = solve_ivp(rhs, (0.0, t_end), [0.0, vn, vt, w1, w2, 0.0], method="DOP853",
+                    rtol=1e-10, atol=[1e-14 * vn * t_end, 1e-14 * vn, 1e-14 * scale,
+                                      1e-14 * scale / R1, 1e-14 * scale / (R1 + R2w),
+                                      1e-14 * scale / (inv_m * t_end)],
+                    events=released, first_step=t_end * 1e-7)
+    if not sol.t_events[0].size:
         raise RuntimeError("no-slip reference: the contact did not end")
-    return float(y[2])
+    _, _, u, o1, o2, _ = sol.y_events[0][0]
+    return float((u - o1 * R1 - o2 * R2w) / s0)
