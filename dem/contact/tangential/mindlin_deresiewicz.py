@@ -10,11 +10,17 @@ first tangential displacement, turned with the contact plane):
     theta_1^3 = 1 - (T* - T + 2 mu dN) / (2 mu N)
     theta_2^3 = 1 - (T - T** + 2 mu dN) / (2 mu N)
 
-with d the displacement increment along u, N the elastic normal force, dN its increment over
-the step, and T*, T** the turning-point loads where unloading and reloading began (shifted by
-+mu dN and -mu dN as N changes). theta = 1 when the normal increase alone prevents slip
-(|8 G* a d| < mu dN). Reloading rejoins loading at T >= T*; unloading past -T* becomes
-loading in the opposite sense (Masing). The displacement component normal to u is carried
+with d the displacement increment along u, N the total normal force (elastic + damping: the
+force the contact actually carries, so that in gross sliding the friction impulse is mu times
+the normal impulse, as Coulomb's law and the rigid-body solution require), dN its increment
+over the step, and T*, T** the turning-point loads where unloading and reloading began
+(shifted by +mu dN and -mu dN as N changes). theta = 1 when the change of the normal force
+dominates the tangential increment (|8 G* a d| < mu |dN|): without this for dN < 0 the
+shifted turning points (|T* - T| ~ mu |N - N_turn| >> |T| after a reversal of a small
+tangential load) drive theta below 1 and the mu dN (1 - theta) term injects a tangential
+force unrelated to the slip, so the law would not reduce to the no-slip spring as the slip
+vanishes (chung-ooi-4/5: Psi2/Psi1 = -2.0 instead of +0.95 at Psi1 = 0.002). Reloading
+rejoins loading at T >= T*; unloading past -T* becomes loading in the opposite sense (Masing). The displacement component normal to u is carried
 with the same stiffness 8 G* a theta. Coulomb limit |T| <= mu N (full sliding).
 History: spring load vector (3), loading axis (3), T*, T**, k, N of the previous step.
 """
@@ -25,7 +31,7 @@ from dem.contact.registry import ContactLaw, register
 
 def mindlin_deresiewicz_tangential(dsx, dsy, dsz, nx, ny, nz, fn, fn_el, a, Rs, ms, dt, pp, h):
     mu = pp[P_friction]
-    N = fn_el if fn_el > 0.0 else 0.0
+    N = fn if fn > 0.0 else 0.0
     dN = N - h[H_md_n]
     h[H_md_n] = N
     Sx, Sy, Sz = tangent_project(h[H_md_sx], h[H_md_sy], h[H_md_sz], nx, ny, nz)
@@ -87,7 +93,7 @@ def mindlin_deresiewicz_tangential(dsx, dsy, dsz, nx, ny, nz, fn, fn_el, a, Rs, 
         th3 = 1.0
     th = th3 ** (1.0 / 3.0)
     kt0 = 8.0 * pp[P_Gstar] * a
-    if dN > 0.0 and abs(kt0 * d) < mu * dN:
+    if abs(kt0 * d) < mu * abs(dN):
         th = 1.0
     kt = kt0 * th
     if k == 1:
