@@ -445,10 +445,13 @@ class Simulation:
         st, nb = self.state, self._nb
         self._fold_contact_time()
         n = st.n
-        mult = np.int64(self._next_pid)
-        old_keys = knb.pair_keys(nb["p1"], nb["p2"], st.pid, mult, True)
-        nw = max(len(self.walls), 1)
-        old_wkeys = knb.pair_keys(nb["wp"], nb["ww"], st.pid, np.int64(nw), False)
+        # the old order's pids (rows are permuted below) and pid -> old row
+        old_pid = st.pid.copy()
+        old_row = np.full(self._next_pid, -1, np.int64)
+        old_row[old_pid] = np.arange(n)
+        if nb["ptr"].shape[0] != n + 1:
+            old_row[:] = -1          # particles were added: lists from before do not index them
+            old_row[old_pid[:nb["ptr"].shape[0] - 1]] = np.arange(nb["ptr"].shape[0] - 1)
         cut_extra = self.skin + self._reach_max
         cs0 = 2.0 * float(st.radius.max()) + cut_extra
         lo, cs, Ls = np.empty(3), np.empty(3), np.empty(3)
@@ -483,8 +486,8 @@ class Simulation:
         hist = np.empty((P, width))
         out = np.zeros((P, 9))
         tc = np.empty(P)
-        knb.transfer_history(old_keys, nb["hist"], nb["out"][:, 8].copy(),
-                             knb.pair_keys(p1, p2, st.pid, mult, True), hist, tc)
+        knb.transfer_pairs(nb["ptr"], nb["idx"], nb["p1"], nb["p2"], old_pid, old_row,
+                           nb["hist"], nb["out"][:, 8].copy(), st.pid, p1, p2, hist, tc)
         out[:, 8] = tc
         ptr, idx = knb.incidence(n, p1, p2, st.pid)
         woff = np.zeros(n + 1, np.int64)
@@ -499,8 +502,8 @@ class Simulation:
         whist = np.empty((W, width))
         wout = np.zeros((W, 9))
         wtc = np.empty(W)
-        knb.transfer_history(old_wkeys, nb["whist"], nb["wout"][:, 8].copy(),
-                             knb.pair_keys(wp, ww, st.pid, np.int64(nw), False), whist, wtc)
+        knb.transfer_walls(nb["wptr"], nb["ww"], old_row, nb["whist"], nb["wout"][:, 8].copy(),
+                           st.pid, wp, ww, whist, wtc)
         wout[:, 8] = wtc
         nb.update(p1=p1, p2=p2, hist=hist, out=out, ptr=ptr, idx=idx, wp=wp, ww=ww,
                   whist=whist, wout=wout, wptr=woff, hist_names=self._km.history_names)

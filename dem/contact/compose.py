@@ -300,8 +300,10 @@ def advance(nsteps, stage, split, x, v, omega, force, torque, radius, mass, iner
                     wall_vel, wall_mat, matpair, pair_params, pair_model, whist, wout, dt)
         if split:
             return done, 2
+        # `not split` (a plain bool, True here) rather than the literal True: a literal would
+        # compile a second specialisation of gather_kick
         gather_kick(force, torque, v, omega, mass, inertia, ptr, idx, out, wptr, wout, gravity,
-                    ext, beta, u, has_drag, h, True)
+                    ext, beta, u, has_drag, h, not split)
         done += 1
     return done, 0
 

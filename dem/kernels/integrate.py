@@ -42,7 +42,11 @@ def kick_drift(x, v, omega, force, torque, mass, inertia, beta, u, has_drag, h, 
             x[i, a] = xa
             d2 += dd * dd
         disp2[i] = d2
-    return np.max(disp2) if n > 0 else 0.0
+    m2 = 0.0
+    for i in range(n):
+        if disp2[i] > m2:
+            m2 = disp2[i]
+    return m2
 
 
 @njit(parallel=True, cache=True)

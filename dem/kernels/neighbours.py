@@ -147,40 +147,67 @@ def prefix_sum(offsets):
 
 
 @njit(cache=True)
-def pair_keys(a, b, pid, mult, pid_b):
-    """int64 keys pid[a] * mult + (pid[b] if pid_b else b) of pairs (a, b)."""
-    keys = np.empty(a.shape[0], np.int64)
-    for k in range(a.shape[0]):
-        keys[k] = pid[a[k]] * mult + (pid[b[k]] if pid_b else b[k])
-    return keys
+def transfer_pairs(old_ptr, old_idx, old_p1, old_p2, old_pid, old_row, old_hist, old_tc,
+                   pid, p1, p2, hist, tc):
+    """Copy each new pair's history row and t_c record from the old list; zero if new.
+
+    The old pair is found through the old incidence row of particle 1 (rows are sorted by the
+    partner's persistent id, so a binary search). old_row maps a persistent id to its row in
+    the old order (-1: not present); old_pid is the pid of each old row."""
+    width = hist.shape[1]
+    for k in range(p1.shape[0]):
+        a = pid[p1[k]]
+        b = pid[p2[k]]
+        src = -1
+        r = old_row[a] if a < old_row.shape[0] else -1
+        if r >= 0 and r + 1 < old_ptr.shape[0]:
+            lo = old_ptr[r]
+            hi = old_ptr[r + 1]
+            while lo < hi:
+                mid = (lo + hi) // 2
+                e = old_idx[mid]
+                q = old_pid[old_p2[e]] if e >= 0 else old_pid[old_p1[-1 - e]]
+                if q < b:
+                    lo = mid + 1
+                else:
+                    hi = mid
+            if lo < old_ptr[r + 1]:
+                e = old_idx[lo]
+                # particle 1 of a pair has the smaller pid, so pair k is old pair e only if
+                # our particle was particle 1 there too (e >= 0)
+                if e >= 0 and old_pid[old_p2[e]] == b:
+                    src = e
+        if src >= 0:
+            for q in range(width):
+                hist[k, q] = old_hist[src, q]
+            tc[k] = old_tc[src]
+        else:
+            for q in range(width):
+                hist[k, q] = 0.0
+            tc[k] = math.inf
 
 
 @njit(cache=True)
-def transfer_history(old_keys, old_hist, old_tc, new_keys, new_hist, new_tc):
-    """Copy each new pair's history row (and t_c record) from the old list, by key; zero if new."""
-    order = np.argsort(old_keys, kind="mergesort")
-    sk = old_keys[order]
-    m = sk.shape[0]
-    width = new_hist.shape[1]
-    for k in range(new_keys.shape[0]):
-        key = new_keys[k]
-        lo = 0
-        hi = m
-        while lo < hi:
-            mid = (lo + hi) // 2
-            if sk[mid] < key:
-                lo = mid + 1
-            else:
-                hi = mid
-        if lo < m and sk[lo] == key:
-            src = order[lo]
+def transfer_walls(old_wptr, old_ww, old_row, old_hist, old_tc, pid, wp, ww, hist, tc):
+    """Wall-pair version of transfer_pairs (old rows hold each particle's walls in order)."""
+    width = hist.shape[1]
+    for k in range(wp.shape[0]):
+        a = pid[wp[k]]
+        src = -1
+        r = old_row[a] if a < old_row.shape[0] else -1
+        if r >= 0 and r + 1 < old_wptr.shape[0]:
+            for e in range(old_wptr[r], old_wptr[r + 1]):
+                if old_ww[e] == ww[k]:
+                    src = e
+                    break
+        if src >= 0:
             for q in range(width):
-                new_hist[k, q] = old_hist[src, q]
-            new_tc[k] = old_tc[src]
+                hist[k, q] = old_hist[src, q]
+            tc[k] = old_tc[src]
         else:
             for q in range(width):
-                new_hist[k, q] = 0.0
-            new_tc[k] = math.inf
+                hist[k, q] = 0.0
+            tc[k] = math.inf
 
 
 @njit(cache=True)

@@ -12,9 +12,6 @@ from __future__ import annotations
 import math
 from functools import lru_cache
 
-import numpy as np
-from scipy.integrate import solve_ivp
-from scipy.optimize import brentq
 
 # Thornton, Cummins & Cleary (2013): gamma(e) = sqrt(1/(1 - (1+e)^2 exp(A(e))) - 1)
 THORNTON_H = (-6.918798, -16.41105, 146.8049, -796.4559, 2928.711, -7206.864, 11494.29,
@@ -35,6 +32,7 @@ def restitution_of(c: float, clip: bool) -> float:
     """Restitution coefficient of the scaled damped Hertz impact with dashpot constant c."""
     if c <= 0.0:
         return 1.0
+    from scipy.integrate import solve_ivp    # imported here: it costs ~1 s at start-up
 
     def rhs(t, y):
         xi = max(y[0], 0.0)
@@ -73,6 +71,7 @@ def dashpot_constant(e: float, clip: bool) -> float:
         raise ValueError(f"restitution must be in (0, 1], got {e}")
     if e == 1.0:
         return 0.0
+    from scipy.optimize import brentq
     hi = 1.0
     while restitution_of(hi, clip) > e:
         hi *= 2.0
