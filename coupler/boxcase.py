@@ -59,7 +59,7 @@ def write_box_case(dst, *, lo, hi, cells, kind: str = "column", inlet_velocity: 
        " pRefCell 0; pRefValue 0; p_rghRefCell 0; p_rghRefValue 0; }\n")
     _w(dst / "constant/couplingProperties", "dictionary", "couplingProperties",
        f"formulation {formulation};\nbridge file;\ncouplingInterval {int(coupling_interval)};\n"
-       f"demTimeStep {dem_dt!r};\ninletPatch inlet;\noutletPatch outlet;\nbridgeTimeout 60;\n")
+       f"demTimeStep {dem_dt!r};\ninletPatch inlet;\noutletPatch outlet;\nbridgeTimeout 300;\n")
     _w(dst / "constant/transportProperties", "dictionary", "transportProperties",
        f"nu {mu / rho!r};\nrho {rho!r};\n")
     g = " ".join(repr(float(c)) for c in gravity)

@@ -78,6 +78,7 @@ def test_dead_solver_stops_the_coupled_run_within_seconds(tmp_path):
     br.start()
     run = CoupledRun(build_simulation(cfg), br, load_mesh(case), s, rho, mu)
     run.handshake()
+    run.advance()            # JIT warm-up: the time below is the failure detection alone
     br.proc.kill()
     t0 = time.perf_counter()
     with pytest.raises(BridgeError, match="exited"):
