@@ -258,3 +258,39 @@ def test_advisor_runs_on_every_foam_case(capsys):
     res = advisor.advise(root / "fluidisedBed")["materials"]["particles"]
     d, rho, mu = 5e-5, 2650.0, 1.8e-5
     assert res["tau_p"] == pytest.approx(rho * d * d / (18 * mu), rel=1e-12)
+
+
+# --- many particles: momentum conservation with adhesion and bridges --------------------
+
+@pytest.mark.parametrize("kind", ["jkr", "bridge"])
+def test_momentum_conserved_in_periodic_cohesive_gas(kind):
+    """Pair forces of the cohesive laws are equal and opposite through rebuilds and
+    reordering: the total momentum of a periodic, wall-free, gravity-free gas is constant."""
+    rng = np.random.default_rng(7)
+    n, L = 200, 2.4e-3
+    r = rng.uniform(0.8e-4, 1.2e-4, n)
+    sim = dem.Simulation()
+    sim.add_material(dem.Material("m", E=E, nu=NU, density=RHO, friction=0.3))
+    if kind == "jkr":
+        sim.set_contact("m", "m", law="jkr", interface_energy=0.1, friction=2.0)
+    else:
+        sim.set_contact("m", "m", normal="none", bridge="liquid-bridge", bridge_volume=1e-15,
+                        surface_tension=0.072, contact_angle=0.2, viscosity=1e-3)
+    x = dem.insertion.random_fill((0, 0, 0), (L, L, L), n, r, seed=3)
+    v = rng.normal(0.0, 0.2, (n, 3))
+    v -= v.mean(axis=0)
+    sim.add_particles(x=x, radius=r, material="m", v=v)
+    for a in range(3):
+        sim.set_periodic(a, 0.0, L)
+    sim.dt = 2e-7
+    p0 = (sim.state.mass[:, None] * sim.state.v).sum(axis=0)
+    seen = {"touch": 0}
+
+    def count(s):
+        seen["touch"] = max(seen["touch"], int(s.coordination().sum()))
+    count.every = 250
+    sim.run(5000, callbacks=[count])
+    p = (sim.state.mass[:, None] * sim.state.v).sum(axis=0)
+    scale = float(np.sum(sim.state.mass * np.linalg.norm(sim.state.v, axis=1)))
+    assert seen["touch"] > 0 and sim.stats.rebuilds > 1
+    assert np.all(np.abs(p - p0) <= 1e-12 * scale)

@@ -8,8 +8,8 @@ force (positive = repulsive):
 - capillary, attractive: F_c = pi gamma rho2 (rho1 + rho2)/rho1 (``surface_tension`` gamma
   [N/m]) from the toroidal meniscus (Fisher 1926) of volume V at gap max(S, 0), solved here for
   the half-filling angle phi1 (Illinois false position on the volume, warm-started from the
-  last step; for unequal spheres the second angle comes from equal neck radii by bisection;
-  a wall is R2 = inf);
+  last step; unequal spheres: Newton on both angles from the last step's, bisection for the
+  second angle (equal neck radii) on formation and as the fallback; a wall is R2 = inf);
 - viscous: F_v = 6 pi eta R*^2 v_n / max(S, S_min) (``viscosity`` eta [Pa s]), v_n > 0 on
   approach. The lubrication force diverges as S -> 0; real surfaces touch at their asperities,
   so the gap is floored at ``bridge_min_gap`` S_min [m], by default 1e-3 of the pair's mean R*
@@ -18,8 +18,8 @@ force (positive = repulsive):
 
 It works on top of any normal law or alone (``normal="none"``: no solid force, touching when
 the spheres overlap). The liquid is accounted per bridge: :func:`liquid_in_bridges` sums V over
-the live bridges of a simulation. History: lb_on (1 while the bridge exists), lb_phi
-(phi1), lb_vol (its liquid [m^3]).
+the live bridges of a simulation. History: lb_on (1 while the bridge exists), lb_phi,
+lb_phi2 (filling angles, the warm start), lb_vol (its liquid [m^3]).
 """
 import math
 
@@ -58,34 +58,75 @@ def lb_rho(phi1, phi2, S, R1, R2, th):
     return rho1, ra, rb
 
 
+def lb_phi2(phi1, S, R1, R2, th):
+    """Filling angle on sphere 2 that gives the same neck radius as seen from sphere 1
+    (bisection; the robust path, used on formation and as the fallback)."""
+    if R1 == R2:
+        return phi1
+    lo = 1e-12
+    hi = 0.5 * math.pi - th - 1e-9
+    r1, ra, rb = lb_rho(phi1, lo, S, R1, R2, th)
+    glo = ra - rb
+    for _ in range(64):
+        mid = 0.5 * (lo + hi)
+        r1, ra, rb = lb_rho(phi1, mid, S, R1, R2, th)
+        g = ra - rb
+        if (g > 0.0) == (glo > 0.0):
+            lo = mid
+            glo = g
+        else:
+            hi = mid
+    return 0.5 * (lo + hi)
+
+
+def lb_volume2(phi1, phi2, S, R1, R2, th):
+    """(volume, rho1, neck radius from 1, from 2) for two given filling angles (finite R2)."""
+    rho1, ra, rb = lb_rho(phi1, phi2, S, R1, R2, th)
+    v = (math.pi * lb_half(rho1 * math.cos(phi2 + th), rho1, ra) - lb_cap(R2, phi2)
+         + math.pi * lb_half(rho1 * math.cos(phi1 + th), rho1, ra) - lb_cap(R1, phi1))
+    return v, rho1, ra, rb
+
+
 def lb_volume(phi1, S, R1, R2, th):
     """(volume [m^3], rho1, rho2) of the toroidal bridge with filling angle phi1 on sphere 1."""
     if math.isinf(R2):
         rho1 = (S + R1 * lb_omc(phi1)) / (math.cos(phi1 + th) + math.cos(th))
         rho2 = R1 * math.sin(phi1) - (1.0 - math.sin(phi1 + th)) * rho1
         v2 = math.pi * lb_half(rho1 * math.cos(th), rho1, rho2)
-    else:
-        if R1 == R2:
-            phi2 = phi1
-        else:
-            lo = 1e-12
-            hi = 0.5 * math.pi - th - 1e-9
-            r1, ra, rb = lb_rho(phi1, lo, S, R1, R2, th)
-            glo = ra - rb
-            for _ in range(64):
-                mid = 0.5 * (lo + hi)
-                r1, ra, rb = lb_rho(phi1, mid, S, R1, R2, th)
-                g = ra - rb
-                if (g > 0.0) == (glo > 0.0):
-                    lo = mid
-                    glo = g
-                else:
-                    hi = mid
-            phi2 = 0.5 * (lo + hi)
-        rho1, rho2, rb = lb_rho(phi1, phi2, S, R1, R2, th)
-        v2 = math.pi * lb_half(rho1 * math.cos(phi2 + th), rho1, rho2) - lb_cap(R2, phi2)
-    v1 = math.pi * lb_half(rho1 * math.cos(phi1 + th), rho1, rho2) - lb_cap(R1, phi1)
-    return v1 + v2, rho1, rho2
+        v1 = math.pi * lb_half(rho1 * math.cos(phi1 + th), rho1, rho2) - lb_cap(R1, phi1)
+        return v1 + v2, rho1, rho2
+    v, rho1, ra, rb = lb_volume2(phi1, lb_phi2(phi1, S, R1, R2, th), S, R1, R2, th)
+    return v, rho1, ra
+
+
+def lb_newton2(V, S, R1, R2, th, p1, p2):
+    """Unequal spheres, warm start: Newton on (neck mismatch, volume) in (phi1, phi2) with a
+    finite-difference Jacobian. Returns (phi1, phi2, rho1, rho2), phi1 = -1 if it fails."""
+    top = 0.5 * math.pi - th - 1e-6
+    for _ in range(25):
+        v, rho1, ra, rb = lb_volume2(p1, p2, S, R1, R2, th)
+        g1 = (ra - rb) / R1
+        g2 = (v - V) / V
+        if abs(g1) < 1e-13 and abs(g2) < 1e-11:
+            if ra <= 0.0 or rho1 <= 0.0:
+                return -1.0, 0.0, 0.0, 0.0
+            return p1, p2, rho1, ra
+        e1 = 1e-7 * p1
+        e2 = 1e-7 * p2
+        va, r1a, raa, rba = lb_volume2(p1 + e1, p2, S, R1, R2, th)
+        vb, r1b, rab, rbb = lb_volume2(p1, p2 + e2, S, R1, R2, th)
+        a11 = ((raa - rba) / R1 - g1) / e1
+        a12 = ((rab - rbb) / R1 - g1) / e2
+        a21 = ((va - V) / V - g2) / e1
+        a22 = ((vb - V) / V - g2) / e2
+        det = a11 * a22 - a12 * a21
+        if det == 0.0:
+            return -1.0, 0.0, 0.0, 0.0
+        p1 -= (g1 * a22 - g2 * a12) / det
+        p2 -= (a11 * g2 - a21 * g1) / det
+        if not (0.0 < p1 < top and 0.0 < p2 < top):
+            return -1.0, 0.0, 0.0, 0.0
+    return -1.0, 0.0, 0.0, 0.0
 
 
 def lb_solve(V, S, R1, R2, th, guess):
@@ -154,13 +195,24 @@ def liquid_bridge(alpha, vn, nx, ny, nz, R1, R2, Rs, ms, dt, touching, pp, h):
     if S > pp[P_bridge_rupture]:
         h[H_lb_on] = 0.0
         h[H_lb_phi] = 0.0
+        h[H_lb_phi2] = 0.0
         h[H_lb_vol] = 0.0
         return 0.0, False
     f = 0.0
     gam = pp[P_surface_tension]
     if gam > 0.0:
-        phi, rho1, rho2 = lb_solve(pp[P_bridge_volume], S if S > 0.0 else 0.0, R1, R2,
-                                   pp[P_contact_angle], h[H_lb_phi])
+        V = pp[P_bridge_volume]
+        th = pp[P_contact_angle]
+        gap = S if S > 0.0 else 0.0
+        phi = -1.0
+        if not math.isinf(R2) and R1 != R2 and h[H_lb_phi] > 0.0:
+            phi, phi2, rho1, rho2 = lb_newton2(V, gap, R1, R2, th, h[H_lb_phi], h[H_lb_phi2])
+            if phi > 0.0:
+                h[H_lb_phi2] = phi2
+        if phi < 0.0:
+            phi, rho1, rho2 = lb_solve(V, gap, R1, R2, th, h[H_lb_phi])
+            if phi > 0.0 and not math.isinf(R2):
+                h[H_lb_phi2] = lb_phi2(phi, gap, R1, R2, th)
         if phi > 0.0:
             h[H_lb_phi] = phi
             f -= math.pi * gam * rho2 * (rho1 + rho2) / rho1
@@ -213,10 +265,11 @@ def liquid_in_bridges(sim) -> float:
 
 
 register(ContactLaw(slot="bridge", name="liquid-bridge", kernel=liquid_bridge,
-                    helpers=(lb_omc, lb_half, lb_cap, lb_rho, lb_volume, lb_solve),
+                    helpers=(lb_omc, lb_half, lb_cap, lb_rho, lb_phi2, lb_volume2, lb_volume, lb_newton2,
+                             lb_solve),
                     params=("bridge_volume", "surface_tension", "contact_angle", "viscosity",
                             "bridge_min_gap", "bridge_rupture"),
-                    history=("lb_on", "lb_phi", "lb_vol"),
+                    history=("lb_on", "lb_phi", "lb_phi2", "lb_vol"),
                     defaults={"surface_tension": 0.0, "contact_angle": 0.0, "viscosity": 0.0},
                     derive=_derive, reach=_reach,
                     doc="pendular liquid bridge: toroidal capillary force + viscous force"))
