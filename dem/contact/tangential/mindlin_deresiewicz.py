@@ -35,12 +35,20 @@ def mindlin_deresiewicz_tangential(dsx, dsy, dsz, nx, ny, nz, fn, fn_el, a, Rs, 
     dN = N - h[H_md_n]
     h[H_md_n] = N
     Sx, Sy, Sz = tangent_project(h[H_md_sx], h[H_md_sy], h[H_md_sz], nx, ny, nz)
-    ux, uy, uz = tangent_project(h[H_md_ux], h[H_md_uy], h[H_md_uz], nx, ny, nz)
+    # the loading axis is a unit vector: project it into the contact plane and renormalise
+    ux = h[H_md_ux]
+    uy = h[H_md_uy]
+    uz = h[H_md_uz]
+    c = ux * nx + uy * ny + uz * nz
+    ux -= c * nx
+    uy -= c * ny
+    uz -= c * nz
     un = math.sqrt(ux * ux + uy * uy + uz * uz)
     if un > 0.0:
-        ux /= un
-        uy /= un
-        uz /= un
+        un = 1.0 / un
+        ux *= un
+        uy *= un
+        uz *= un
     else:
         dn = math.sqrt(dsx * dsx + dsy * dsy + dsz * dsz)
         if dn == 0.0:
@@ -81,20 +89,22 @@ def mindlin_deresiewicz_tangential(dsx, dsy, dsz, nx, ny, nz, fn, fn_el, a, Rs, 
         h[H_md_uy] = uy
         h[H_md_uz] = uz
         return 0.0, 0.0, 0.0
-    if k == 0:
-        th3 = 1.0 - (T + mu * dN) / muN
-    elif k == 1:
-        th3 = 1.0 - (Ts - T + 2.0 * mu * dN) / (2.0 * muN)
-    else:
-        th3 = 1.0 - (T - Tss + 2.0 * mu * dN) / (2.0 * muN)
-    if th3 < 0.0:
-        th3 = 0.0
-    elif th3 > 1.0:
-        th3 = 1.0
-    th = th3 ** (1.0 / 3.0)
     kt0 = 8.0 * pp[P_Gstar] * a
     if abs(kt0 * d) < mu * abs(dN):
         th = 1.0
+    else:
+        if k == 0:
+            th3 = 1.0 - (T + mu * dN) / muN
+        elif k == 1:
+            th3 = 1.0 - (Ts - T + 2.0 * mu * dN) / (2.0 * muN)
+        else:
+            th3 = 1.0 - (T - Tss + 2.0 * mu * dN) / (2.0 * muN)
+        if th3 <= 0.0:
+            th = 0.0
+        elif th3 >= 1.0:
+            th = 1.0
+        else:
+            th = th3 ** (1.0 / 3.0)
     kt = kt0 * th
     if k == 1:
         T += kt * d - mu * dN * (1.0 - th)
