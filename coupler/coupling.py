@@ -186,16 +186,34 @@ class CoupledRun:
         self.last_vf = None
         self.last_exchange = None
         self.last_balance = 0.0
+        self._cell_of_pid = None
 
     # -- one-step pieces ---------------------------------------------------------------
     def _state(self):
         st = self.sim.state
         return st.x, st.v, 2.0 * st.radius
 
+    def _locate(self, x):
+        """Cells of the particles; on a general mesh the previous cell of each particle (by
+        persistent id, rows are reordered by the engine) is tried first."""
+        from .mesh import PolyMesh
+
+        if not isinstance(self.mesh, PolyMesh):
+            return self.mesh.locate(x)
+        pid = np.asarray(self.sim.state.pid, np.int64)
+        if self._cell_of_pid is None or self._cell_of_pid.size <= pid.max():
+            grown = np.full(int(pid.max()) + 1, -1, np.int64)
+            if self._cell_of_pid is not None:
+                grown[: self._cell_of_pid.size] = self._cell_of_pid
+            self._cell_of_pid = grown
+        cells = self.mesh.locate(x, hint=self._cell_of_pid[pid])
+        self._cell_of_pid[pid] = cells
+        return cells
+
     def _set_particle_forces(self, u_cell, gradp, divtau, eps_cell):
         """Fluid state (cell fields) -> drag coefficients and forces on the particles."""
         x, v, d = self._state()
-        cells = self.mesh.locate(x)
+        cells = self._locate(x)
         if np.any(cells < 0):
             raise RuntimeError(f"{int(np.sum(cells < 0))} particles left the fluid mesh "
                                f"(first at {x[np.argmax(cells < 0)]} m)")
@@ -214,7 +232,7 @@ class CoupledRun:
         """eps, Ksl, Us, f of the current particle state, with the drag the particles feel."""
         st = self.sim.state
         x, v, d = self._state()
-        cells = self.mesh.locate(x)
+        cells = self._locate(x)
         res = vf.compute(self.mesh, x, st.radius, self.s.void_fraction, eps_min=self.s.eps_min,
                          smoothing_length=self.s.smoothing_length, cells=cells)
         self.clips += res.n_clipped

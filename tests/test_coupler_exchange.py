@@ -99,3 +99,42 @@ def test_semi_implicit_drag_stable_for_tau_far_below_dt_and_first_order_otherwis
             v = implicit_drag_velocity(v, dt, [m], f_other, [beta], u)
         errs.append(abs(v[0, 2] - vt * (1 - math.exp(-1))))
     assert errs[1] / errs[0] == pytest.approx(0.5, abs=0.03)
+
+
+def test_coupled_loop_on_a_general_mesh_with_a_stub_fluid(tmp_path):
+    """The run loop on a sheared, graded polyMesh (cell values, centre / divided void fraction)
+    with a prescribed fluid: momentum and solid volume balance at every step."""
+    from coupler.bridges import StubBridge
+    from coupler.coupling import CoupledRun, CouplingSettings
+    from coupler.mesh import PolyMesh, load_mesh
+    from dem.scene import simulation_from_config
+    from test_coupler_mesh import _block_case, _box_verts
+
+    A = np.array([[1.0, 0.2, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]) * 2e-3
+    case = _block_case(tmp_path / "poly", np.array(_box_verts([0, 0, 0], [1, 1, 1])) @ A.T, (4, 4, 6),
+                       grading=(2, 1, 1))
+    mesh = load_mesh(case)
+    assert isinstance(mesh, PolyMesh)
+    g = (np.arange(6) + 0.5) / 6 * 0.8 + 0.1     # a lattice, 0.27 mm apart: no contacts
+    s01 = np.stack(np.meshgrid(g, g, g, indexing="ij"), axis=-1).reshape(-1, 3)
+    x = s01 @ A.T
+    sim = simulation_from_config({"gravity": [0, 0, -9.81], "materials": [
+        {"name": "glass", "E": 1e6, "nu": 0.3, "density": 2500.0, "friction": 0.3, "restitution": 0.9}]})
+    sim.add_particles(x, 20e-6, "glass")
+    sim.dt = 1e-6
+    for model in ("centre", "divided"):
+        s = CouplingSettings(formulation="PGF", drag="di-felice", void_fraction=model, interpolation="cell",
+                             coupling_interval=10, dem_dt=1e-6, bridge="stub", progress_every=0)
+        fluid = lambda step, t, f: {"U": np.array([0.0, 0.0, 0.05]), "gradp": np.array([0.0, 0.0, -1.2 * 9.81])}
+        br = StubBridge(mesh.n_cells, s.fluid_dt, fluid=fluid, rho=1.2, expected_dt=s.fluid_dt)
+        br.start()
+        run = CoupledRun(sim, br, mesh, s, 1.2, 1.8e-5)
+        run.handshake()
+        for _ in range(3):
+            run.advance()
+            assert run.last_balance < 1e-12 and run.last_vf.conservation_error < 1e-12
+        # the fluid received what the particles felt: sum of V (Ksl (Us - u) + f) = sum of drag
+        rec = br.received[-1]
+        assert np.all(rec["Ksl"] >= 0) and np.isclose(np.sum(rec["Ksl"] * mesh.cell_volumes),
+                                                      sim.state.drag_beta.sum(), rtol=1e-12)
+        br.close()
