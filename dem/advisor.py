@@ -153,24 +153,7 @@ def _from_settings(data: dict, path: Path) -> SceneInput:
     return SceneInput(str(path), [mat], 9.81, v, data.get("gas"), wall, notes)
 
 
-def load_input(case: str | Path) -> SceneInput:
-    """Find and parse the scene or DEM settings of a case (file or directory)."""
-    path = Path(case)
-    if path.is_dir():
-        cands = [path / "demDict.json", *sorted(path.glob("*.json"))]
-        for c in cands:
-            if c.is_file():
-                try:
-                    data = json.loads(c.read_text())
-                except json.JSONDecodeError:
-                    continue
-                if isinstance(data, dict) and ("materials" in data or "particles" in data
-                                               or "materials" in data.get("scene", {})):
-                    path = c
-                    break
-        else:
-            raise FileNotFoundError(f"{case}: no DEM scene (demDict.json) or settings JSON with "
-                                    f"a 'particles' block: this case has no particles")
+def _parse(path: Path) -> SceneInput:
     data = json.loads(path.read_text())
     if "materials" not in data and isinstance(data.get("scene"), dict) \
             and "materials" in data["scene"]:
@@ -186,6 +169,34 @@ def load_input(case: str | Path) -> SceneInput:
     if si.gas is None:
         si.gas = _gas_from_foam(path.parent / "constant" / "transportProperties")
     return si
+
+
+def load_input(case: str | Path) -> SceneInput:
+    """Find and parse the scene or DEM settings of a case (file or directory). In a directory
+    the first JSON that describes particles with their material properties is used
+    (demDict.json first)."""
+    path = Path(case)
+    if not path.is_dir():
+        return _parse(path)
+    skipped = []
+    for c in [path / "demDict.json", *sorted(path.glob("*.json"))]:
+        if not c.is_file():
+            continue
+        try:
+            data = json.loads(c.read_text())
+        except json.JSONDecodeError:
+            continue
+        if not (isinstance(data, dict) and ("materials" in data or "particles" in data
+                                            or "materials" in data.get("scene", {}))):
+            continue
+        try:
+            return _parse(c)
+        except (KeyError, ValueError, TypeError) as exc:
+            skipped.append(f"{c.name} ({type(exc).__name__}: {exc})")
+    raise FileNotFoundError(f"{case}: no DEM scene (demDict.json) or settings JSON with a "
+                            f"'particles' block and material properties: this case has no "
+                            f"particles to advise on" + (f"; skipped {', '.join(skipped)}"
+                                                         if skipped else ""))
 
 
 def _gas_from_foam(tp: Path) -> dict | None:
