@@ -31,9 +31,10 @@ def _synthetic_run(settings):
     Ur = s.velocity(rec_t)
     rec_h = np.where(Ur <= u_ref, H, H * (1 + 0.05 * (Ur / u_ref - 1)))
     geo = cell_geometry(settings.column, settings.cells)
-    rec_eps = np.where(geo["z_top"][None, :] <= rec_h[:, None], 0.45, 1.0)
+    z0 = settings.floor                                # the windbox below the distributor is gas
+    rec_eps = np.where((geo["z_top"][None, :] <= z0 + rec_h[:, None]) & (geo["z_bottom"][None, :] >= z0), 0.45, 1.0)
     bubbly = Ur > 3.5 * u_ref
-    inbed = geo["z_top"] <= H
+    inbed = (geo["z_top"] <= z0 + H) & (geo["z_bottom"] >= z0)
     first = np.flatnonzero(inbed)[:2]                 # two in-bed cells hold a bubble
     rec_eps[np.ix_(bubbly, first)] = 0.9
     return s, t, dp, rec_t, rec_h, rec_eps, H, weight, u_ref, int(inbed.sum())
@@ -52,7 +53,8 @@ def test_evaluate_recovers_the_built_in_answers(tmp_path):
     assert m["u_mf_over_di_felice"] == pytest.approx(1.0, rel=0.02)
     assert m["max_bubble_fraction_below_umf"] == 0.0
     h_top = H * (1 + 0.05 * (8.0 - 1))                 # the bed has expanded at 8 U_mf
-    n_top = int(np.sum(cell_geometry(settings.column, settings.cells)["z_top"] <= h_top))
+    geo = cell_geometry(settings.column, settings.cells)
+    n_top = int(np.sum((geo["z_top"] <= settings.floor + h_top) & (geo["z_bottom"] >= settings.floor)))
     assert n_top > n_inbed
     assert m["min_bubble_fraction_top"] == pytest.approx(2 / n_top, rel=1e-12)
     paths = post.write_outputs(res, tmp_path, t, dp, rec_t, rec_eps, s, settings)

@@ -6,7 +6,8 @@ in the lower part of the column, loose (solid fraction ``fill_solid_fraction``),
 gravity pulls them down onto the distributor and the material's own restitution and
 friction dissipate the energy, until the mean kinetic energy per particle falls below
 ``settle_ke_per_particle`` or ``settle_time`` has passed. Walls: the four sides, the
-distributor and a lid at the column top, all of the wall material.
+distributor plate (``distributor_cells`` fluid cells above the inlet patch, default one: the
+cells below it are a gas-only windbox) and a lid at the column top, all of the wall material.
 """
 from __future__ import annotations
 
@@ -59,7 +60,8 @@ def build_simulation(settings, x=None):
     sim.set_contact("glass", "glass", law="hertz-mindlin", damping="thornton")
     sim.set_contact("glass", "wall", law="hertz-mindlin", damping="thornton")
     Lx, Ly, Lz = settings.column
-    sim.add_box(lo=(0.0, 0.0, 0.0), hi=(Lx, Ly, Lz), material="wall")
+    # the distributor plate is the box's floor, `settings.floor` above the inlet patch
+    sim.add_box(lo=(0.0, 0.0, settings.floor), hi=(Lx, Ly, Lz), material="wall")
     r = 0.5 * p["diameter"]
     if x is None:
         x = random_fill_positions(settings)
@@ -78,12 +80,15 @@ def random_fill_positions(settings):
     phi = pk["fill_solid_fraction"]
     if not 0.0 < phi <= 0.4:
         raise ValueError(f"packing.fill_solid_fraction must lie in (0, 0.4] for a random fill, got {phi!r}")
-    h_fill = settings.n_particles * settings.props.particle_volume / (settings.area * phi)
-    if h_fill + 2 * r > Lz:
+    # random_fill keeps centres r inside its box: the fill fraction refers to that region
+    inner_area = (Lx - 2 * r) * (Ly - 2 * r)
+    h_fill = settings.n_particles * settings.props.particle_volume / (inner_area * phi) + 2 * r
+    z0 = settings.floor
+    if z0 + h_fill > Lz:
         raise ValueError(f"{settings.n_particles} particles at fill fraction {phi} need {h_fill:.4g} m "
                          f"of column; it is {Lz} m high")
-    lo = (r, r, r)
-    hi = (Lx - r, Ly - r, h_fill + r)
+    lo = (0.0, 0.0, z0)
+    hi = (Lx, Ly, z0 + h_fill)
     return dem.insertion.random_fill(lo, hi, settings.n_particles, r, seed=int(pk["seed"]))
 
 
@@ -144,9 +149,10 @@ def measure_packing(sim, settings, margin_diameters: float = 2.0) -> PackingRepo
     r = float(sim.state.radius[0])
     d = 2.0 * r
     Lx, Ly, _ = settings.column
-    H = bed_height(x[:, 2])
+    z0 = settings.floor
+    H = bed_height(x[:, 2], floor=z0)
     m = margin_diameters * d
-    lo, hi = (m, m, m), (Lx - m, Ly - m, H - 1.5 * m)
+    lo, hi = (m, m, z0 + m), (Lx - m, Ly - m, z0 + H - 1.5 * m)
     if not all(h > l for l, h in zip(lo, hi)):
         raise ValueError(f"the bed ({Lx} x {Ly} x {H:.3g} m) is too small for a core {m} m from its walls")
     eps_core = sampled_void_fraction(x, r, lo, hi)

@@ -62,7 +62,8 @@ def evaluate(t_dp, dp, rec_t, rec_h, rec_eps, schedule, settings, packing: dict)
                              "sample more often (protocol.sample_interval)")
         h = np.asarray(rec_h)[sel]
         eps = np.asarray(rec_eps)[sel]
-        masks = np.array([analysis.in_bed_mask(geo["z_top"], hh) for hh in h])
+        masks = np.array([analysis.in_bed_mask(geo["z_top"], settings.floor + hh) & (geo["z_bottom"] >= settings.floor - 1e-12)
+                          for hh in h])
         bubbles = analysis.bubble_fraction(eps, masks, threshold)
         fluct = analysis.eps_fluctuation(eps, masks.all(axis=0)) if masks.all(axis=0).any() else float("nan")
         rows.append({"branch": step.branch, "U_m_per_s": step.U, "U_over_Umf_ref": step.U / schedule.u_ref,

@@ -1,11 +1,9 @@
-"""What a fluidised-bed run records while it runs, as DEM callbacks (``every`` DEM steps).
+"""The particle series of a fluidised-bed run for ParaView.
 
-- :class:`BedRecorder`: bed height and the cell void fraction (the run's own model) at a
-  fixed sampling interval, for bed expansion and bubble statistics.
-- :class:`ParticleSeries`: the particles as ``.vtp`` files plus one ``.pvd`` index, stamped
-  with the fluid's time (the DEM clock less the settling time), so ParaView shows particles
-  and gas at matching times.
-Rows are written in persistent-id order so that two runs' files compare directly.
+:class:`ParticleSeries` writes the particles as ``.vtp`` files plus one ``.pvd`` index,
+stamped with the fluid's time (not the DEM clock, which also counts the settling), so
+ParaView shows particles and gas at matching times. Rows are written in persistent-id order
+so that two runs' files compare directly.
 """
 from __future__ import annotations
 
@@ -13,39 +11,6 @@ from pathlib import Path
 
 import numpy as np
 
-from .analysis import bed_height
-
-
-class BedRecorder:
-    """Samples t [s] (fluid time), bed height [m] and eps (ncell,) every `every` DEM steps.
-
-    mesh: coupler.mesh.CartesianMesh of the column; model: void-fraction model name;
-    t0: DEM time at which the fluid clock starts [s].
-    """
-
-    def __init__(self, mesh, every: int, t0: float, model: str = "divided", eps_min: float = 0.1):
-        if every < 1:
-            raise ValueError(f"every must be >= 1 DEM step, got {every}")
-        self.mesh, self.every, self.t0, self.model, self.eps_min = mesh, int(every), float(t0), model, eps_min
-        self.times, self.heights, self.eps = [], [], []
-
-    def sample(self, sim):
-        from coupler import voidfraction
-
-        x = np.asarray(sim.state.x)
-        vf = voidfraction.compute(self.mesh, x, np.asarray(sim.state.radius), model=self.model,
-                                  eps_min=self.eps_min)
-        self.times.append(float(sim.stats.time) - self.t0)
-        self.heights.append(bed_height(x[:, 2], floor=float(self.mesh.lo[2])))
-        self.eps.append(np.array(vf.eps, dtype=float))
-
-    def __call__(self, sim):
-        self.sample(sim)
-
-    def arrays(self):
-        """(t (m,) [s], height (m,) [m], eps (m, ncell) [-])."""
-        return (np.asarray(self.times), np.asarray(self.heights),
-                np.asarray(self.eps).reshape(len(self.times), -1))
 
 
 def write_vtp(path, x, arrays: dict) -> Path:
@@ -80,16 +45,16 @@ class ParticleSeries:
         self.every, self.t0, self.prefix = int(every), float(t0), prefix
         self.entries = []
 
-    def write(self, sim):
+    def write_at(self, sim, t: float):
+        """Write the particles now, stamped with fluid time t [s]."""
         s = sim.state
         order = np.argsort(np.asarray(s.pid), kind="stable")
-        t = float(sim.stats.time) - self.t0
         name = f"{self.prefix}_{len(self.entries):05d}.vtp"
         write_vtp(self.directory / name, np.asarray(s.x)[order],
                   {"id": np.asarray(s.pid)[order], "radius": np.asarray(s.radius)[order],
                    "velocity": np.asarray(s.v)[order]})
-        self.entries.append((round(t, 12), name))
+        self.entries.append((round(float(t), 12), name))
         write_pvd(self.directory / f"{self.prefix}.pvd", self.entries)
 
     def __call__(self, sim):
-        self.write(sim)
+        self.write_at(sim, float(sim.stats.time) - self.t0)

@@ -55,6 +55,12 @@ class BedSettings:
         return tuple(L / n for L, n in zip(self.column, self.cells))
 
     @property
+    def floor(self) -> float:
+        """Height of the distributor plate the bed rests on [m]: `distributor_cells` cells
+        above the inlet patch, so the cells below it are a gas-only windbox."""
+        return self.raw.get("distributor_cells", 1) * self.column[2] / self.cells[2]
+
+    @property
     def particle_mass(self) -> float:
         """Total particle mass [kg]."""
         return self.n_particles * self.props.rho_p * self.props.particle_volume
@@ -103,6 +109,9 @@ def load_settings(variant: str = "small", path=None, overrides: dict | None = No
         _positive(proto, key, "protocol")
     if not 0 < proto.get("bubble_threshold", 0) < 1:
         raise ValueError("bed.json: 'protocol.bubble_threshold' must lie in (0, 1)")
+    nd = raw.get("distributor_cells", 1)
+    if not isinstance(nd, int) or not 0 <= nd < cells[2] - 1:
+        raise ValueError(f"bed.json: 'distributor_cells' must be an integer in [0, {cells[2] - 1}), got {nd!r}")
     dx = column[0] / cells[0]
     if dx < 2.0 * props.d:
         raise ValueError(f"bed.json: cells of {dx:.3g} m are under two particle diameters "

@@ -1,0 +1,223 @@
+"""The fluidised-bed run end to end: case, packing, coupled protocol, post-processing.
+
+``python -m coupler.fluidised_bed.run [--full|--quick] [--out DIR] [--bridge file|mpi] ...``
+(what scripts/run_fluidised_bed.sh calls). :func:`run_bed` is the same as a function, for the
+verification cases.
+
+Order: copy the template and mesh it; fill and settle the bed with no gas (DEM only) and
+measure it; take U_mf,ref = the Di Felice prediction at the measured bulk void fraction and
+write the velocity steps into the inlet of 0/U; run the coupled loop (coupler.coupling) for
+the whole protocol, recording dP at every fluid step, bed height and cell void fraction every
+``protocol.sample_interval``, particles (VTK) at the fluid's write times; then the per-step
+table, U_mf, plateau, slopes, bubbles, plots and the ParaView picture.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import shutil
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from . import packing, post
+from . import theory as th
+from .case import prepare_case, run_blockmesh
+from .records import ParticleSeries
+from .schedule import Schedule, write_inlet_table
+from .settings import load_settings
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def _set_threads(n: int):
+    """numba threads for the run (0 = leave numba's default); returns the previous count."""
+    import numba
+
+    before = numba.get_num_threads()
+    if n:
+        numba.set_num_threads(min(int(n), numba.config.NUMBA_NUM_THREADS))
+    return before
+
+
+def make_schedule(settings, u_ref: float) -> Schedule:
+    proto = settings.raw["protocol"]
+    return Schedule(proto["factors_up"], proto["factors_down"], u_ref, proto["hold_fixed"],
+                    proto["hold_fluid"], proto["ramp"])
+
+
+def run_bed(settings, out_dir, bridge: str | None = None, log=print, render: bool = True,
+            timeout: float = 60.0) -> dict:
+    """Run one variant into out_dir (replaced if it exists); returns the result dict with
+    rows, metrics, reference, packing, cost, series (t, dP) and the output paths."""
+    from coupler.case import make_bridge, write_schedule
+    from coupler.coupling import CoupledRun, CouplingSettings, check_schedule
+    from coupler.bridges.foamcase import set_entry
+    from coupler.mesh import CartesianMesh
+
+    out = Path(out_dir)
+    if out.exists():
+        shutil.rmtree(out)
+    case_dir = prepare_case(out / "case", settings.column, settings.cells)
+    run_blockmesh(case_dir)
+    cpl = settings.raw["coupling"]
+    bridge = bridge or cpl["bridge"]
+    threads_before = _set_threads(int(settings.raw["dem"].get("threads", 0)))
+    wall0 = time.perf_counter()
+    try:
+        # --- the packing: random fill, settle with no gas, measure
+        sim = packing.build_simulation(settings)
+        log(f"[fluidised-bed] {settings.variant}: {settings.n_particles} particles, column "
+            f"{' x '.join(f'{v * 1e3:g}' for v in settings.column)} mm, cells {settings.cells}, "
+            f"E_run = {settings.raw['stiffness']['E_run']:g} Pa, dt = {sim.dt:.4g} s")
+        settle_info = packing.settle(sim, settings)
+        pack = packing.measure_packing(sim, settings).as_dict()
+        pack.update({"settle_" + k: v for k, v in settle_info.items()})
+        wall_pack = time.perf_counter() - wall0
+        log(f"[fluidised-bed] settled in {settle_info['time']:.4f} s simulated ({wall_pack:.1f} s wall): "
+            f"eps core {pack['eps_core']:.3f}, bulk {pack['eps_bulk']:.3f}, coordination "
+            f"{pack['coordination_all']:.2f} (core {pack['coordination_core']:.2f}), height {pack['height'] * 1e3:.3f} mm")
+
+        # --- the protocol and the coupled run
+        props = settings.props
+        u_ref = th.u_mf_di_felice(pack["eps_bulk"], props, cpl["formulation"])
+        sched = make_schedule(settings, u_ref)
+        write_inlet_table(case_dir, sched)
+        cs = CouplingSettings(formulation=cpl["formulation"], drag=cpl["drag"],
+                              void_fraction=cpl["void_fraction"], interpolation=cpl["interpolation"],
+                              coupling_interval=int(cpl["coupling_interval"]), dem_dt=sim.dt,
+                              bridge=bridge, end_time=sched.t_end, progress_every=0.0)
+        write_schedule(case_dir, cs)
+        dt_f = cs.fluid_dt
+        n_steps = int(np.ceil(sched.t_end / dt_f - 1e-9))
+        sample_every = max(1, int(round(settings.raw["protocol"]["sample_interval"] / dt_f)))
+        write_every = max(1, int(round(settings.raw["output"]["vtk_interval"] / dt_f)))
+        cd = case_dir / "system" / "controlDict"
+        set_entry(cd, "writeControl", "timeStep")
+        set_entry(cd, "writeInterval", str(write_every))
+        set_entry(cd, "endTime", repr(n_steps * dt_f))
+        check_schedule(cs, case_dir)
+        mesh = CartesianMesh((0.0, 0.0, 0.0), settings.column, settings.cells)
+        series = ParticleSeries(case_dir / "particles", every=1, t0=0.0)
+        br = make_bridge(bridge, case_dir, 1, dt_f, timeout)
+        t_dp, dp, rec_t, rec_h, rec_eps = [], [], [], [], []
+        wall_c0 = time.perf_counter()
+        steps0 = sim.stats.steps
+        try:
+            br.start()
+            if abs(br.rho - props.rho_f) > 1e-9 * props.rho_f:
+                raise ValueError(f"gas density: solver {br.rho} vs bed.json {props.rho_f} kg/m^3")
+            run = CoupledRun(sim, br, mesh, cs, props.rho_f, props.mu, gravity=(0.0, 0.0, -props.g))
+            run.handshake()
+            series.write_at(sim, 0.0)
+            last_log = time.perf_counter()
+            for k in range(1, n_steps + 1):
+                fluid = run.advance()
+                t = k * dt_f
+                t_dp.append(t)
+                dp.append(float(fluid["dp"]))
+                if k % sample_every == 0:
+                    x = np.asarray(sim.state.x)
+                    rec_t.append(t)
+                    rec_h.append(2.0 * float(np.mean(x[:, 2] - settings.floor)))
+                    rec_eps.append(np.array(run.last_vf.eps, dtype=float))
+                if k % write_every == 0:
+                    series.write_at(sim, t)
+                now = time.perf_counter()
+                if now - last_log > 15.0 or k == n_steps:
+                    rate = k / (now - wall_c0)
+                    log(f"[fluidised-bed] t = {t:.4f} / {sched.t_end:.4f} s  U = {sched.velocity(t) * 1e3:.3f} mm/s  "
+                        f"dP = {dp[-1]:.3f} Pa  {rate:.1f} steps/s  ETA {(n_steps - k) / rate:.0f} s")
+                    last_log = now
+            br.close()
+        except BaseException:
+            abort = getattr(br, "_abort", None)
+            if abort is not None:
+                abort()
+            raise
+        wall_c = time.perf_counter() - wall_c0
+        dem_steps = sim.stats.steps - steps0
+    finally:
+        _set_threads(threads_before)
+
+    # --- post-processing
+    hydro = props.rho_f * props.g * settings.column[2]
+    t_dp = np.asarray(t_dp)
+    dp = np.asarray(dp) - hydro
+    rec_eps = np.asarray(rec_eps)
+    result = post.evaluate(t_dp, dp, rec_t, rec_h, rec_eps, sched, settings, pack)
+    cost = {"wall_s": time.perf_counter() - wall0, "wall_packing_s": wall_pack, "wall_coupled_s": wall_c,
+            "sim_time_s": sched.t_end, "wall_per_sim_s": wall_c / sched.t_end, "dem_steps": int(dem_steps),
+            "coupling_steps": int(n_steps), "particle_steps_per_s": settings.n_particles * dem_steps / wall_c,
+            "timings_per_coupling_step_s": run.timings.per_step(), "bridge": bridge,
+            "eps_clips": int(run.clips)}
+    result["cost"] = cost
+    result["series"] = {"t": t_dp, "dP": dp}
+    paths = post.write_outputs(result, out / "post", t_dp, dp, rec_t, rec_eps, sched, settings)
+    np.savetxt(out / "post" / "pressure_drop_series.csv", np.column_stack((t_dp, dp)), delimiter=",",
+               header="t_s,dP_frictional_Pa", comments="", fmt="%.17g")
+    summary = json.loads(paths["summary"].read_text())
+    summary["cost"] = cost
+    summary["settings"] = settings.raw
+    paths["summary"].write_text(json.dumps(summary, indent=1, default=float))
+    if render:
+        png = render_paraview(case_dir, out / "post" / "paraview.png", log=log)
+        if png is not None:
+            paths["paraview"] = png
+    result["paths"] = {k: str(v) for k, v in paths.items()}
+    result["case_dir"] = str(case_dir)
+    return result
+
+
+def render_paraview(case_dir, png, log=print):
+    """Run render_paraview.py with pvpython under xvfb-run; None when ParaView is missing."""
+    if not (shutil.which("pvpython") and shutil.which("xvfb-run")):
+        log("[fluidised-bed] pvpython/xvfb-run not found: skipping the ParaView picture "
+            "(apt-get install paraview python3-paraview xvfb)")
+        return None
+    case_dir = Path(case_dir)
+    cmd = ["xvfb-run", "-a", "pvpython", str(case_dir / "render_paraview.py"), "--case",
+           str(case_dir / "case.foam"), "--particles", str(case_dir / "particles" / "particles.pvd"),
+           "--out", str(png)]
+    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
+    if proc.returncode != 0:
+        log(f"[fluidised-bed] ParaView render failed ({proc.returncode}):\n{proc.stdout[-1500:]}{proc.stderr[-1500:]}")
+        return None
+    return Path(png)
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(prog="scripts/run_fluidised_bed.sh",
+                                 description="the fluidised bed from fixed bed to bubbling (issue 5)")
+    g = ap.add_mutually_exclusive_group()
+    g.add_argument("--full", action="store_true", help="the 100,000-particle case (hours)")
+    g.add_argument("--quick", action="store_true", help="the test-suite variant (about a minute)")
+    ap.add_argument("--out", help="output directory (default results/fluidisedBed-<variant>)")
+    ap.add_argument("--bridge", choices=("file", "mpi"), help="default: bed.json coupling.bridge")
+    ap.add_argument("--formulation", choices=("PGF", "FDB"), help="default: bed.json (PGF)")
+    ap.add_argument("--E-run", type=float, dest="E_run", help="Young's modulus of the run [Pa]")
+    ap.add_argument("--no-render", action="store_true", help="skip the ParaView picture")
+    a = ap.parse_args(argv)
+    variant = "full" if a.full else "quick" if a.quick else "small"
+    overrides = {}
+    if a.formulation:
+        overrides["coupling"] = {"formulation": a.formulation}
+    if a.E_run:
+        overrides["stiffness"] = {"E_run": a.E_run}
+    settings = load_settings(variant, overrides=overrides)
+    out = Path(a.out) if a.out else ROOT / "results" / f"fluidisedBed-{variant}"
+    res = run_bed(settings, out, bridge=a.bridge, render=not a.no_render)
+    print()
+    print(post.summary_text(res, res["cost"]))
+    print(f"\noutputs in {out}:")
+    for name, path in sorted(res["paths"].items()):
+        print(f"  {name:18s} {path}")
+    print(f"  {'case':18s} {res['case_dir']}  (ParaView: case.foam + particles/particles.pvd)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,15 @@
+#!/usr/bin/env bash
+# The fluidised bed from fixed bed to bubbling (issue 5; foam_cases/fluidisedBed/README.md).
+#   scripts/run_fluidised_bed.sh            small default (~10 min on 2 cores)
+#   scripts/run_fluidised_bed.sh --full     the 100,000-particle case
+#   scripts/run_fluidised_bed.sh --help     all options (--out, --bridge, --formulation, --E-run, --quick)
+# Needs scripts/setup.sh to have run (the solver, .venv); prints a summary and the output paths.
+set -euo pipefail
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+source "$ROOT/scripts/foam_env.sh"
+if [ ! -x "$ROOT/build/bin/demfoamSolver" ] || [ ! -x "$ROOT/.venv/bin/python" ]; then
+  echo "demfoamSolver or .venv missing: run scripts/setup.sh first" >&2
+  exit 1
+fi
+cd "$ROOT"
+exec "$ROOT/.venv/bin/python" -u -m coupler.fluidised_bed.run "$@"
