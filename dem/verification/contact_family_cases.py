@@ -192,23 +192,36 @@ def _pull_off_force_control(quick: bool):
     return c, rec
 
 
-def _pull_off_displacement_control():
+def _pull_off_displacement_control(law_kw=None, alpha_max=None, alpha_break=None,
+                                   after_load=None, **extra):
+    """Heavy sphere driven into the wall to alpha_max, then out until the neck breaks, slowing
+    down near the expected break overlap alpha_break (default: the elastic JKR -alpha_f), or
+    near ``after_load(sim)`` when given (the break predicted from the state actually reached)."""
     c = _jkr_consts()
-    sim = _wall_scene({"law": "jkr"}, density=RHO * HEAVY, interface_energy=GAMMA)
+    law_kw = law_kw or {"law": "jkr"}
+    extra = extra or {"interface_energy": GAMMA}
+    alpha_max = 1.5 * c["alpha_f"] if alpha_max is None else alpha_max
+    alpha_break = -c["alpha_f"] if alpha_break is None else alpha_break
+    sim = _wall_scene(law_kw, density=RHO * HEAVY, **extra)
     step = 2e-3 * c["alpha_f"]
-    v1 = 1e-3                                          # [m/s] approach and retraction speed
+    v1 = 1e-3                                          # [m/s] speed near the break
     dt = step / v1
+    # far from the break the sphere moves faster: about 2000 steps per leg
+    v_far = max(v1, (alpha_max - alpha_break) / (2000 * dt))
     sim.add_particles(x=np.array([[0.0, 0.0, R + 0.2 * c["alpha_f"]]]), radius=R, material="s",
-                      v=np.array([[0.0, 0.0, -v1]]))
+                      v=np.array([[0.0, 0.0, -v_far]]))
     sim.dt = dt
     tr = _Trace()
-    while sim.state.radius[0] - sim.state.x[0, 2] < 1.5 * c["alpha_f"]:
-        sim.run(50, callbacks=[tr])
-    sim.state.v[0, 2] = v1
-    stages = [(-0.99 * c["alpha_f"], v1), (-0.9999 * c["alpha_f"], v1 / 100.0), (None, v1 / 1e4)]
+    while sim.state.radius[0] - sim.state.x[0, 2] < alpha_max:
+        sim.run(1, callbacks=[tr])
+    if after_load is not None:
+        alpha_break = after_load(sim)
+    stages = [(alpha_break + max(0.01 * c["alpha_f"], 5 * v_far * dt), v_far),
+              (alpha_break + 0.01 * c["alpha_f"], v1),
+              (alpha_break + 1e-4 * c["alpha_f"], v1 / 100.0), (None, v1 / 1e4)]
     for limit, v in stages:
         sim.state.v[0, 2] = v
-        for _ in range(100000):
+        for _ in range(1000000):
             sim.run(1, callbacks=[tr])
             al = sim.state.radius[0] - sim.state.x[0, 2]
             if tr.force[-1] == 0.0 or (limit is not None and al < limit):
@@ -218,6 +231,65 @@ def _pull_off_displacement_control():
     last = int(np.nonzero(f != 0.0)[0][-1])
     first = int(np.nonzero(f != 0.0)[0][0])
     return c, a, f, last, first
+
+
+def jkr_plastic_unloading(quick: bool = False) -> dict:
+    """Adhesive elastoplastic unloading: pull-off grows with the force where unloading began."""
+    p_y = 2.0e6                      # [Pa]: a_y = 1.9 a0, so the contact yields after jump-in
+    c = _jkr_consts()
+    a_y = math.pi * p_y * R / (2.0 * E_STAR)
+    factors = (1.5, 3.0) if quick else (1.5, 3.0, 6.0)
+    metrics, reference, tol, curves = {}, {}, {}, {}
+    for f in factors:
+        th = ad.jkr_plastic_unloading(f * a_y, E_STAR, R, GAMMA, p_y)
+        al_max = float(ad.jkr_overlap(f * a_y, E_STAR, R, GAMMA))
+        reached = {}
+
+        def predict(sim):
+            # the theory for the largest contact radius the engine actually reached (the last
+            # loading step overshoots f a_y by a fraction of a step)
+            h = sim.contacts(touching_only=False)
+            a_star = float(h["history"][0][list(h["history_names"]).index("jp_amax")])
+            reached["th"] = ad.jkr_plastic_unloading(a_star, E_STAR, R, GAMMA, p_y)
+            return reached["th"]["alpha_break"]
+
+        cc, a, fo, last, first = _pull_off_displacement_control(
+            {"law": "jkr-plastic"}, al_max, th["alpha_break"], after_load=predict,
+            interface_energy=GAMMA, yield_pressure=p_y)
+        th = reached["th"]
+        k = f"{f:g}ay"
+        metrics[f"break_force_{k}"] = fo[last]
+        reference[f"break_force_{k}"] = th["N_break"]
+        metrics[f"break_overlap_{k}"] = a[last]
+        reference[f"break_overlap_{k}"] = th["alpha_break"]
+        metrics[f"max_force_{k}"] = float(fo.max())
+        reference[f"max_force_{k}"] = th["N_max"]
+        tol.update({f"break_force_{k}": 0.005, f"break_overlap_{k}": 0.005, f"max_force_{k}": 0.005})
+        metrics[f"pull_off_force_control_theory_{k}"] = th["N_pull_off"]
+        curves[f] = (a, fo, th)
+    passed = all(within(metrics[k], reference[k], tol[k]) for k in tol)
+    plt = _figure()
+    fig, ax = plt.subplots(1, 2, figsize=(11, 4.2))
+    for f, (a, fo, th) in curves.items():
+        on = fo != 0.0
+        ax[0].plot(a[on] / c["alpha_f"], fo[on] / c["N_c"], lw=1.2,
+                   label=f"unloading from a* = {f:g} a_y (N* = {th['N_max'] / c['N_c']:.3g} N_c)")
+        cp = ad.jkr_constants(E_STAR, th["R_p"], GAMMA)
+        un = on & (np.arange(len(fo)) >= int(np.argmax(fo)))
+        ax[1].plot((a[un] - th["alpha_p"]) / cp["alpha_f"], fo[un] / cp["N_c"], lw=1.2,
+                   label=f"a* = {f:g} a_y: pull-off 1.5 pi Gamma R_p = {cp['N_c'] / c['N_c']:.3g} N_c")
+    ax[0].set_xlabel(r"$\alpha/\alpha_f$"), ax[0].set_ylabel(r"$N/N_c$"), ax[0].legend(fontsize=7)
+    ax[0].set_title("engine: jkr-plastic, loading and unloading")
+    cur = ad.jkr_curve(E_STAR, R, GAMMA, x_max=1.6)
+    ax[1].plot(cur["alpha"] / c["alpha_f"], cur["N"] / c["N_c"], "k:", lw=1,
+               label="JKR, normalised by its own N_c, alpha_f")
+    ax[1].plot([-1.0], [-5.0 / 9.0], "ks", ms=4)
+    ax[1].set_xlim(-1.3, 3), ax[1].set_ylim(-1.2, 4)
+    ax[1].set_xlabel(r"$(\alpha - \alpha_p)/\alpha_f(R_p)$"), ax[1].set_ylabel(r"$N/(1.5\pi\Gamma R_p)$")
+    ax[1].legend(fontsize=7), ax[1].set_title("unloading = JKR with the flattened radius R_p")
+    png = _save(fig, "jkr-plastic-unloading")
+    return {"passed": bool(passed), "metrics": metrics, "reference": reference, "tolerance": tol,
+            "png": png}
 
 
 def jkr_pull_off(quick: bool = False) -> dict:
@@ -576,6 +648,7 @@ CASES = {
     "plastic-restitution": plastic_restitution,
     "jkr-pull-off": jkr_pull_off,
     "jkr-sticking": jkr_sticking,
+    "jkr-plastic-unloading": jkr_plastic_unloading,
     "savkoor-briggs": savkoor_briggs,
     "liquid-bridge-force": liquid_bridge_force,
     "liquid-bridge-viscous": liquid_bridge_viscous,
