@@ -3,7 +3,6 @@ quadrature of energy integrals, ODE integration of impacts, numerical minima, nu
 volume of revolution, and hand-evaluated formulas."""
 import math
 
-import numpy as np
 import pytest
 from scipy import integrate, optimize
 

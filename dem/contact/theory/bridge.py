@@ -107,8 +107,8 @@ def geometry(phi1: float, S: float, R1: float, R2: float, theta: float) -> dict:
 def solve(V: float, S: float, R1: float, R2: float, theta: float) -> dict:
     """Toroidal bridge of volume V [m^3] at surface gap S [m] (brentq on phi1).
 
-    Returns :func:`geometry`'s dict plus ``"force"``-free geometry; raises ValueError when no
-    bridge of that volume exists at that gap (the neck would close)."""
+    Returns the dict of :func:`geometry`; raises ValueError when no bridge of that volume
+    exists at that gap (the neck would close)."""
     _check_inputs(V, S, R1, R2, theta)
     f = lambda p: geometry(p, S, R1, R2, theta)["volume"] - V
     lo, hi = 1e-4, 0.5 * math.pi - theta - 1e-6
