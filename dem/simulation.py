@@ -756,6 +756,6 @@ class Simulation:
 def _empty_lists(width: int) -> dict:
     e32 = np.empty(0, np.int32)
     return {"p1": e32, "p2": e32.copy(), "hist": np.zeros((0, width)), "out": np.zeros((0, 9)),
-            "ptr": np.zeros(1, np.int64), "idx": np.empty(0, np.int64), "wp": e32.copy(),
+            "ptr": np.zeros(1, np.int64), "idx": np.empty(0, np.int32), "wp": e32.copy(),
             "ww": e32.copy(), "whist": np.zeros((0, width)), "wout": np.zeros((0, 9)),
             "wptr": np.zeros(1, np.int64), "hist_names": ()}

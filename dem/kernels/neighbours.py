@@ -221,7 +221,7 @@ def incidence(n, p1, p2, pid):
     for i in range(n):
         ptr[i + 1] += ptr[i]
     fill = ptr[:-1].copy()
-    idx = np.empty(ptr[n], np.int64)
+    idx = np.empty(ptr[n], np.int32)
     for k in range(p1.shape[0]):
         idx[fill[p1[k]]] = k
         fill[p1[k]] += 1
