@@ -8,8 +8,11 @@ plane walls, gravity 9.81 m/s^2, dt = 1e-5 s, skin 0.1 d, N = 20,000 and 100,000
   jittered by up to +-0.04 d with a fixed seed, so the columns can collapse); neighbour-list
   rebuilds dominate.
 - phase (b): 2,000 steps of the settled dense bed. The bed is settled once, untimed, by the
-  engine (restitution 0.3 to damp it quickly, then cached under build/bench-cache/), and both
-  codes start phase (b) from the same positions at rest.
+  engine from the phase (a) lattice with restitution 0.3 (damps the pour quickly) and
+  friction 0.1 (packs densely), until the kinetic energy is below 1e-11 J per particle; it is
+  cached under build/bench-cache/. Both codes start phase (b) from the same positions at
+  rest with the benchmark's material (friction 0.5, restitution 0.9).
+The bed is twice as wide as deep (box 1.1 d * ceil((2N)^(1/3)) wide) to keep settling short.
 
 Each engine measurement runs in a fresh subprocess with NUMBA_NUM_THREADS = 1 or 2, JIT
 warmed on a small scene first; the timed call is `sim.run(2000)` after a one-step set-up
@@ -42,7 +45,8 @@ CACHE = ROOT / "build" / "bench-cache"
 SCENE = {"diameter": 1.0e-3, "density": 2500.0, "E": 5.0e6, "nu": 0.3, "friction": 0.5,
          "restitution": 0.9, "dt": 1.0e-5, "gravity": 9.81, "spacing_factor": 1.1,
          "jitter_factor": 0.04, "skin_factor": 0.1, "seed": 12345}
-SETTLE_RESTITUTION = 0.3          # untimed settling only
+SETTLE_RESTITUTION = 0.3          # untimed settling only: damps the pour quickly
+SETTLE_FRICTION = 0.1             # and lets it pack densely (coordination 5-6)
 SETTLE_MAX_STEPS = 60_000
 SETTLE_KE_PER_PARTICLE = 1e-11    # [J] (v_rms about 4 mm/s)
 TARGETS = {"speed_vs_liggghts_serial": 1.5, "two_thread_speedup": 1.8,
@@ -53,12 +57,13 @@ TARGETS = {"speed_vs_liggghts_serial": 1.5, "two_thread_speedup": 1.8,
 def box_and_lattice(n: int) -> tuple[np.ndarray, tuple, tuple]:
     """Jittered cubic lattice of n points [m] and the box (lo, hi) [m] that holds it.
 
-    nx = ny = ceil(n^(1/3)), nz = ceil(n / nx^2), filled from the bottom; the box is the
-    lattice's footprint and 1.3x its height (room above for the top layer).
+    nx = ny = ceil((2 n)^(1/3)), nz = ceil(n / nx^2) (a bed twice as wide as deep, so that
+    the untimed settling is short), filled from the bottom; the box is the lattice's
+    footprint and 1.3x its height.
     """
     d = SCENE["diameter"]
     s = SCENE["spacing_factor"] * d
-    nx = int(np.ceil(n ** (1.0 / 3.0)))
+    nx = int(np.ceil((2.0 * n) ** (1.0 / 3.0)))
     nz = int(np.ceil(n / nx ** 2))
     g = (np.arange(nx) + 0.5) * s
     gz = (np.arange(nz) + 0.5) * s
@@ -71,12 +76,13 @@ def box_and_lattice(n: int) -> tuple[np.ndarray, tuple, tuple]:
     return x, lo, hi
 
 
-def build_sim(x, lo, hi, restitution=None):
+def build_sim(x, lo, hi, restitution=None, friction=None):
     """The benchmark scene in the engine (imported here: workers set threads first)."""
     import dem
     e = SCENE["restitution"] if restitution is None else restitution
+    mu = SCENE["friction"] if friction is None else friction
     mat = dem.Material("bed", E=SCENE["E"], nu=SCENE["nu"], density=SCENE["density"],
-                       friction=SCENE["friction"], restitution=e)
+                       friction=mu, restitution=e)
     sim = dem.Simulation(gravity=(0.0, 0.0, -SCENE["gravity"]),
                          skin=SCENE["skin_factor"] * SCENE["diameter"])
     sim.add_material(mat)
@@ -113,7 +119,7 @@ def _worker(spec: dict) -> dict:
     x, lo, hi = data["x"], tuple(data["lo"]), tuple(data["hi"])
     if mode == "settle":
         import dem
-        sim = build_sim(x, lo, hi, restitution=SETTLE_RESTITUTION)
+        sim = build_sim(x, lo, hi, restitution=SETTLE_RESTITUTION, friction=SETTLE_FRICTION)
         steps = dem.insertion.pour_and_settle(sim, SETTLE_MAX_STEPS,
                                               ke_per_particle=SETTLE_KE_PER_PARTICLE,
                                               check_every=1000)
@@ -154,7 +160,8 @@ def _spawn(spec: dict, threads: int, env_extra: dict | None = None, timeout=3600
 
 # --------------------------------------------------------------------------- driver side
 def _scene_key(n: int) -> str:
-    text = json.dumps([SCENE, SETTLE_RESTITUTION, SETTLE_MAX_STEPS, SETTLE_KE_PER_PARTICLE, n],
+    text = json.dumps([SCENE, SETTLE_RESTITUTION, SETTLE_FRICTION, SETTLE_MAX_STEPS,
+                       SETTLE_KE_PER_PARTICLE, n],
                       sort_keys=True)
     return hashlib.sha1(text.encode()).hexdigest()[:12]
 
@@ -202,7 +209,8 @@ def dem_bed(quick: bool = False, log=None) -> dict:
     if exe is None:
         log("liggghts is not installed and could not be installed: no peer figures")
     metrics: dict = {}
-    details: dict = {"scene": SCENE, "steps": steps, "peer": LIGGGHTS_NAME if exe else None}
+    details: dict = {"scene": SCENE, "steps": steps, "peer": LIGGGHTS_NAME if exe else None,
+                     "loadavg_start": os.getloadavg(), "cpus": os.cpu_count()}
     material = {"E": SCENE["E"], "nu": SCENE["nu"], "friction": SCENE["friction"],
                 "restitution": SCENE["restitution"], "dt": SCENE["dt"],
                 "skin": SCENE["skin_factor"] * SCENE["diameter"], "gravity": SCENE["gravity"]}
@@ -246,6 +254,7 @@ def dem_bed(quick: bool = False, log=None) -> dict:
         metrics.update(_jit_times())
     metrics["bytes_per_particle_max"] = max(v for k, v in metrics.items()
                                             if k.endswith("_bytes_per_particle"))
+    details["loadavg_end"] = os.getloadavg()
     targets = _check_targets(metrics, sizes, bool(exe))
     return {"metrics": metrics, "targets": targets, "details": details,
             "all_targets_met": all(t["met"] for t in targets.values())}
