@@ -439,7 +439,7 @@ class Simulation:
         for key in ("out", "wout"):
             if nb[key].shape[0]:
                 self.stats.min_contact_time = min(self.stats.min_contact_time,
-                                                  float(nb[key][:, 8].min()))
+                                                  float(nb[key][:, 7].min()))
 
     def _rebuild(self) -> None:
         st, nb = self.state, self._nb
@@ -484,11 +484,11 @@ class Simulation:
                          cut_extra, False, offsets, p1, p2)
         width = self._km.width
         hist = np.empty((P, width))
-        out = np.zeros((P, 9))
+        out = np.zeros((P, 8))
         tc = np.empty(P)
         knb.transfer_pairs(nb["ptr"], nb["idx"], nb["p1"], nb["p2"], old_pid, old_row,
-                           nb["hist"], nb["out"][:, 8].copy(), st.pid, p1, p2, hist, tc)
-        out[:, 8] = tc
+                           nb["hist"], nb["out"][:, 7].copy(), st.pid, p1, p2, hist, tc)
+        out[:, 7] = tc
         ptr, idx = knb.incidence(n, p1, p2, st.pid)
         woff = np.zeros(n + 1, np.int64)
         knb.search_walls(st.x, st.radius, self._wall_point, self._wall_normal, cut_extra, True,
@@ -500,11 +500,11 @@ class Simulation:
         knb.search_walls(st.x, st.radius, self._wall_point, self._wall_normal, cut_extra, False,
                          woff, wp, ww)
         whist = np.empty((W, width))
-        wout = np.zeros((W, 9))
+        wout = np.zeros((W, 8))
         wtc = np.empty(W)
-        knb.transfer_walls(nb["wptr"], nb["ww"], old_row, nb["whist"], nb["wout"][:, 8].copy(),
+        knb.transfer_walls(nb["wptr"], nb["ww"], old_row, nb["whist"], nb["wout"][:, 7].copy(),
                            st.pid, wp, ww, whist, wtc)
-        wout[:, 8] = wtc
+        wout[:, 7] = wtc
         nb.update(p1=p1, p2=p2, hist=hist, out=out, ptr=ptr, idx=idx, wp=wp, ww=ww,
                   whist=whist, wout=wout, wptr=woff, hist_names=self._km.history_names)
         st.x_build[...] = st.x
@@ -526,8 +526,8 @@ class Simulation:
 
     def _gather(self, do_kick: bool) -> None:
         st, nb = self.state, self._nb
-        kint.gather_kick(st.force, st.torque, st.v, st.omega, st.mass, st.inertia, nb["ptr"],
-                         nb["idx"], nb["out"], nb["wptr"], nb["wout"], self.gravity,
+        kint.gather_kick(st.force, st.torque, st.v, st.omega, st.mass, st.inertia, st.radius,
+                         nb["ptr"], nb["idx"], nb["out"], nb["wptr"], nb["wout"], self.gravity,
                          st.external_force, st.drag_beta, st.u_fluid, self._has_drag,
                          0.5 * self._dt, do_kick)
 
@@ -755,7 +755,7 @@ class Simulation:
 
 def _empty_lists(width: int) -> dict:
     e32 = np.empty(0, np.int32)
-    return {"p1": e32, "p2": e32.copy(), "hist": np.zeros((0, width)), "out": np.zeros((0, 9)),
+    return {"p1": e32, "p2": e32.copy(), "hist": np.zeros((0, width)), "out": np.zeros((0, 8)),
             "ptr": np.zeros(1, np.int64), "idx": np.empty(0, np.int32), "wp": e32.copy(),
-            "ww": e32.copy(), "whist": np.zeros((0, width)), "wout": np.zeros((0, 9)),
+            "ww": e32.copy(), "whist": np.zeros((0, width)), "wout": np.zeros((0, 8)),
             "wptr": np.zeros(1, np.int64), "hist_names": ()}

@@ -170,7 +170,8 @@ def _skip(h, alpha, pp):
 @njit(parallel=True, cache=True)
 def pair_forces(x, v, omega, radius, mass, material, p1, p2, matpair, pair_params, pair_model,
                 hist, out, per, dt):
-    """Per-pair force buffers out[k] = (F on 1 (3), n x F_t (3), arm 1, arm 2, min t_c)."""
+    """Per-pair force buffers out[k] = (F on 1 (3), n x F_t (3), lever-arm factor s (arm_i =
+    s r_i), shortest t_c estimate seen)."""
     for k in prange(p1.shape[0]):
         i = p1[k]
         j = p2[k]
@@ -191,14 +192,16 @@ def pair_forces(x, v, omega, radius, mass, material, p1, p2, matpair, pair_param
         pp = pair_params[mp]
         h = hist[k]
         if _skip(h, alpha, pp) or d == 0.0:
-            for q in range(8):
+            for q in range(7):
                 out[k, q] = 0.0
             continue
         nx = dx / d
         ny = dy / d
         nz = dz / d
-        a1 = r1 - alpha * r1 / (r1 + r2)
-        a2 = r2 - alpha * r2 / (r1 + r2)
+        # lever arms to the contact point: s r1 and s r2 (the overlap shared in proportion)
+        s = 1.0 - alpha / (r1 + r2)
+        a1 = s * r1
+        a2 = s * r2
         # contact-point velocity of 1 relative to 2: v1 + w1 x (-a1 n) - v2 - w2 x (a2 n)
         w1x = omega[i, 1] * nz - omega[i, 2] * ny
         w1y = omega[i, 2] * nx - omega[i, 0] * nz
@@ -221,16 +224,15 @@ def pair_forces(x, v, omega, radius, mass, material, p1, p2, matpair, pair_param
         out[k, 3] = ny * ftz - nz * fty
         out[k, 4] = nz * ftx - nx * ftz
         out[k, 5] = nx * fty - ny * ftx
-        out[k, 6] = a1
-        out[k, 7] = a2
-        if tc < out[k, 8]:
-            out[k, 8] = tc
+        out[k, 6] = s
+        if tc < out[k, 7]:
+            out[k, 7] = tc
 
 
 @njit(parallel=True, cache=True)
 def wall_forces(x, v, omega, radius, mass, material, wp, ww, wall_point, wall_normal, wall_vel,
                 wall_mat, matpair, pair_params, pair_model, hist, out, dt):
-    """Particle-wall force buffers, same layout as pair_forces (arm 2 = 0)."""
+    """Particle-wall force buffers, same layout as pair_forces."""
     for k in prange(wp.shape[0]):
         i = wp[k]
         w = ww[k]
@@ -245,7 +247,7 @@ def wall_forces(x, v, omega, radius, mass, material, wp, ww, wall_point, wall_no
         pp = pair_params[mp]
         h = hist[k]
         if _skip(h, alpha, pp):
-            for q in range(8):
+            for q in range(7):
                 out[k, q] = 0.0
             continue
         a1 = d
@@ -265,10 +267,9 @@ def wall_forces(x, v, omega, radius, mass, material, wp, ww, wall_point, wall_no
         out[k, 3] = ny * ftz - nz * fty
         out[k, 4] = nz * ftx - nx * ftz
         out[k, 5] = nx * fty - ny * ftx
-        out[k, 6] = a1
-        out[k, 7] = 0.0
-        if tc < out[k, 8]:
-            out[k, 8] = tc
+        out[k, 6] = a1 / r1
+        if tc < out[k, 7]:
+            out[k, 7] = tc
 
 
 @njit(cache=True)
@@ -302,8 +303,8 @@ def advance(nsteps, stage, split, x, v, omega, force, torque, radius, mass, iner
             return done, 2
         # `not split` (a plain bool, True here) rather than the literal True: a literal would
         # compile a second specialisation of gather_kick
-        gather_kick(force, torque, v, omega, mass, inertia, ptr, idx, out, wptr, wout, gravity,
-                    ext, beta, u, has_drag, h, not split)
+        gather_kick(force, torque, v, omega, mass, inertia, radius, ptr, idx, out, wptr, wout,
+                    gravity, ext, beta, u, has_drag, h, not split)
         done += 1
     return done, 0
 

@@ -50,8 +50,8 @@ def kick_drift(x, v, omega, force, torque, mass, inertia, beta, u, has_drag, h, 
 
 
 @njit(parallel=True, cache=True)
-def gather_kick(force, torque, v, omega, mass, inertia, ptr, idx, out, wptr, wout, gravity,
-                ext, beta, u, has_drag, h, do_kick):
+def gather_kick(force, torque, v, omega, mass, inertia, radius, ptr, idx, out, wptr, wout,
+                gravity, ext, beta, u, has_drag, h, do_kick):
     """Sum the pair and wall buffers of each particle in its fixed order, add gravity and the
     external force, then (do_kick) the second half kick."""
     n = v.shape[0]
@@ -62,13 +62,14 @@ def gather_kick(force, torque, v, omega, mass, inertia, ptr, idx, out, wptr, wou
         tx = 0.0
         ty = 0.0
         tz = 0.0
+        r = radius[i]
         for q in range(ptr[i], ptr[i + 1]):
             k = idx[q]
             if k >= 0:
                 fx += out[k, 0]
                 fy += out[k, 1]
                 fz += out[k, 2]
-                arm = out[k, 6]
+                arm = out[k, 6] * r
                 tx -= arm * out[k, 3]
                 ty -= arm * out[k, 4]
                 tz -= arm * out[k, 5]
@@ -77,7 +78,7 @@ def gather_kick(force, torque, v, omega, mass, inertia, ptr, idx, out, wptr, wou
                 fx -= out[k, 0]
                 fy -= out[k, 1]
                 fz -= out[k, 2]
-                arm = out[k, 7]
+                arm = out[k, 6] * r
                 tx -= arm * out[k, 3]
                 ty -= arm * out[k, 4]
                 tz -= arm * out[k, 5]
@@ -85,7 +86,7 @@ def gather_kick(force, torque, v, omega, mass, inertia, ptr, idx, out, wptr, wou
             fx += wout[k, 0]
             fy += wout[k, 1]
             fz += wout[k, 2]
-            arm = wout[k, 6]
+            arm = wout[k, 6] * r
             tx -= arm * wout[k, 3]
             ty -= arm * wout[k, 4]
             tz -= arm * wout[k, 5]
