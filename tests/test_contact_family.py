@@ -75,8 +75,9 @@ def test_dmt_force_and_tabor_report():
 def test_jkr_plastic_limits_and_pull_off_growth():
     py = 5e5
     # Gamma -> 0: the plastic law
-    pj = probe(normal="jkr-plastic", tangential="savkoor-briggs", interface_energy=1e-12,
-               yield_pressure=py)
+    with pytest.warns(RuntimeWarning, match="Tabor"):      # Gamma -> 0: far from JKR's range
+        pj = probe(normal="jkr-plastic", tangential="savkoor-briggs", interface_energy=1e-12,
+                   yield_pressure=py)
     pt = probe(normal="thornton-plastic", tangential="mindlin-deresiewicz", yield_pressure=py)
     a_max = 5.0 * pl.yield_point(E_STAR, R, py)["alpha_y"]
     for al in list(np.linspace(1e-9, a_max, 20)) + list(np.linspace(a_max, 0.5 * a_max, 10)):

@@ -47,7 +47,10 @@ def _wall_scene(law_kw: dict, density: float = RHO, E_mod: float = E, **extra):
     sim = dem.Simulation()
     sim.add_material(dem.Material("s", E=E_mod, nu=NU, density=density, friction=0.3, **extra))
     sim.add_material(dem.Material("w", E=E_mod, nu=NU, density=RHO, friction=0.3, **extra))
+    # the same model for the (unused) sphere-sphere pair keeps the scene at one model, so the
+    # generated kernels are shared with the two-sphere cases and the ContactProbe tests
     sim.set_contact("s", "w", **law_kw)
+    sim.set_contact("s", "s", **law_kw)
     sim.add_wall(dem.PlaneWall(point=(0.0, 0.0, 0.0), normal=(0.0, 0.0, 1.0), material="w"))
     return sim
 
@@ -494,6 +497,7 @@ def _bridge_pull(R1: float, R2: float | None, V: float, theta: float, gamma: flo
     if R2 is None:
         sim.add_material(dem.Material("w", E=E, nu=NU, density=RHO, friction=0.3))
         sim.set_contact("s", "w", **law)
+        sim.set_contact("s", "s", **law)
         sim.add_wall(dem.PlaneWall(point=(0.0, 0.0, 0.0), normal=(0.0, 0.0, 1.0), material="w"))
         sim.add_particles(x=np.array([[0.0, 0.0, R1 - alpha0]]), radius=R1, material="s",
                           v=np.array([[0.0, 0.0, v]]))
