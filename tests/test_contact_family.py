@@ -295,3 +295,22 @@ def test_momentum_conserved_in_periodic_cohesive_gas(kind):
     scale = float(np.sum(sim.state.mass * np.linalg.norm(sim.state.v, axis=1)))
     assert seen["touch"] > 0 and sim.stats.rebuilds > 1
     assert np.all(np.abs(p - p0) <= 1e-12 * scale)
+
+
+def test_plastic_tangential_uses_actual_contact_radius():
+    """Mindlin-Deresiewicz behind thornton-plastic: the first tangential stiffness is 8 G* a
+    with the unloading radius a = sqrt(R_p (alpha - alpha_p)), not the Hertz sqrt(R* alpha)."""
+    py = 5e5
+    p = probe(normal="thornton-plastic", tangential="mindlin-deresiewicz", yield_pressure=py)
+    a_max = 8.0 * pl.yield_point(E_STAR, R, py)["alpha_y"]
+    for al in np.linspace(0, a_max, 30)[1:]:
+        p.step(al, 1.0)
+    s = pl.unloading_state(a_max, E_STAR, R, py)
+    al = s["alpha_p"] + 0.3 * (a_max - s["alpha_p"])
+    p.step(al, -1.0)
+    p.step(al, 0.0)                                   # same overlap: dN = 0
+    ds = 1e-12
+    fn, ft, _ = p.step(al, 0.0, ds=(ds, 0.0, 0.0))
+    a_actual = math.sqrt(s["R_p"] * (al - s["alpha_p"]))
+    assert abs(ft[0]) == pytest.approx(8 * G_STAR * a_actual * ds, rel=1e-6)
+    assert abs(a_actual - math.sqrt(R * al)) > 0.1 * a_actual
