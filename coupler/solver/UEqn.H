@@ -14,7 +14,11 @@ fvVectorMatrix UEqn
 
 UEqn.relax();
 
+// The predictor takes the pressure gradient of the last cell balance (pEqn.H),
+// not the Gauss gradient: next to the surface of a packed bed the Gauss
+// gradient of the open cell holds a quarter of the bed's and would accelerate
+// that cell's fluid spuriously.
 if (pimple.momentumPredictor())
 {
-    solve(UEqn == -epsP*fvc::grad(p_rgh)/rho);
+    solve(UEqn == -epsP*gradpRgh/rho);
 }

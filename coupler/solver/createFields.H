@@ -128,6 +128,21 @@ volScalarField epsP
 
 surfaceScalarField epsf("epsf", fvc::interpolate(eps));
 surfaceScalarField alphaPhi("alphaPhi", epsf*phi);
+// eps-weighted face flux of the previous step: the transient part of the face
+// momentum balance (pEqn.H)
+surfaceScalarField alphaPhi0("alphaPhi0", alphaPhi);
+
+// The face flux uses the old time level explicitly as Euler does
+{
+    const word ddtName(mesh.ddtScheme("ddt(eps,U)")[0].wordToken());
+    if (ddtName != "Euler")
+    {
+        FatalErrorInFunction
+            << "ddtSchemes: 'ddt(eps,U)' is " << ddtName
+            << "; demfoamSolver needs Euler (its face flux holds the old "
+            << "time level as Euler does)" << exit(FatalError);
+    }
+}
 
 // Hydrostatic part: p = p_rgh + rho*(g & x)
 const volScalarField gh("gh", g & mesh.C());
@@ -138,11 +153,20 @@ volScalarField p
         IOobject::NO_READ, IOobject::AUTO_WRITE),
     p_rgh + rho*gh
 );
+// grad(p_rgh) that the cell momentum balance of the last step needed
+// (pEqn.H); read back on a restart so that a continued run is bit-identical.
+// Before the first step: the Gauss gradient.
+volVectorField gradpRgh
+(
+    IOobject("gradp_rgh", runTime.timeName(), mesh,
+        IOobject::READ_IF_PRESENT, IOobject::AUTO_WRITE),
+    fvc::grad(p_rgh)
+);
 volVectorField gradp
 (
     IOobject("gradp", runTime.timeName(), mesh,
         IOobject::NO_READ, IOobject::AUTO_WRITE),
-    fvc::grad(p_rgh) + rho*dimensionedVector(g)
+    gradpRgh + rho*dimensionedVector(g)
 );
 volVectorField divTau
 (

@@ -24,6 +24,7 @@ Description
 #include "pimpleControl.H"
 #include "constrainHbyA.H"
 #include "constrainPressure.H"
+#include "reverseLinear.H"
 #include "fixedFluxPressureFvPatchScalarField.H"
 #include "couplingControl.H"
 #include "bridgeTransport.H"
@@ -91,7 +92,7 @@ int main(int argc, char *argv[])
     auto report = [&](label step)
     {
         p = p_rgh + rho*gh;
-        gradp = fvc::grad(p_rgh) + rho*dimensionedVector(g);
+        gradp = gradpRgh + rho*dimensionedVector(g);
         divTau =
             rho*(fvc::laplacian(nu, U) + fvc::div(nu*dev2(T(fvc::grad(U)))));
         const scalar pIn = fluidLog::patchMean(p, coupling.inletPatch());
@@ -181,6 +182,7 @@ int main(int argc, char *argv[])
         {
             epsP = eps;
         }
+        alphaPhi0 = epsf*phi;       // old eps_f: the flux at t_{k-1}
         epsf = fvc::interpolate(eps);
         alphaPhi = epsf*phi;
 

@@ -90,6 +90,78 @@ def solver_ergun(quick: bool = False) -> dict:
     return {"passed": passed, "metrics": metrics, "reference": reference, "tolerance": tol}
 
 
+# solver-partial-bed: the solverErgun column (10x10x50 cells, 2x2x10 mm, x fastest)
+COLUMN = dict(nxy=100, nz=50, H=0.010)
+
+
+def partial_bed_fields(layers: int, eps_bed: float, ksl_bed: float):
+    """Prescribed fields of a frozen packed bed in the bottom ``layers`` cell layers of the
+    column: eps = eps_bed and Ksl = ksl_bed [kg m^-3 s^-1] there, eps = 1 and Ksl = 0 above,
+    Us = 0, f = 0.  Returns fields_at(step, time, n) for run_prescribed."""
+    def fields(k, t, n):
+        bed = np.arange(n) // COLUMN["nxy"] < layers
+        return {"eps": np.where(bed, eps_bed, 1.0), "Ksl": np.where(bed, ksl_bed, 0.0),
+                "Us": np.zeros((n, 3)), "f": np.zeros((n, 3))}
+    return fields
+
+
+def partial_bed_dp(eps: np.ndarray, ksl: np.ndarray, U_sup: float, dz: float, formulation: str) -> float:
+    """Steady 1-D pressure drop [Pa] (less rho_f g L) of a column of cell layers with
+    eps (n,), Ksl (n,) [kg m^-3 s^-1] and thickness dz [m] at superficial velocity U_sup
+    [m/s]: interstitial u = U_sup/eps, PGF 0 = -eps dp/dz - Ksl u, FDB 0 = -dp/dz - Ksl u,
+    so dP = sum Ksl U_sup/eps^2 dz (PGF) or sum Ksl U_sup/eps dz (FDB)."""
+    power = {"PGF": 2, "FDB": 1}[formulation]
+    return float(np.sum(ksl * U_sup / eps ** power) * dz)
+
+
+def solver_partial_bed(quick: bool = False) -> dict:
+    """A packed bed (eps 0.404, Ergun Ksl) in the bottom layers of an empty column (eps = 1
+    above): steady pressure drop vs the integral of the momentum sink over the bed, PGF and
+    FDB, and the flux-consistent cell fields at the bed surface (docs/solver.md, Face flux)."""
+    e, c = ERGUN, COLUMN
+    nsteps = 10 if quick else 40
+    beds = (15,) if quick else (15, 25)
+    dz = c["H"] / c["nz"]
+    k_pgf = ergun_ksl_pgf(e["U_sup"], e["eps"], e["d"], e["rho"], e["mu"])
+    metrics, reference, cases = {}, {}, []
+    try:
+        for layers in beds:
+            for form, ksl in (("PGF", k_pgf), ("FDB", k_pgf / e["eps"])):
+                name = f"{form}_{layers}"
+                fields = partial_bed_fields(layers, e["eps"], ksl)
+                case = prepare_case(FOAM_CASES / "solverErgun", settings={"formulation": form})
+                cases.append(case)
+                hist = _run(FileBridge(case, dt=1e-3), fields, nsteps)
+                g = _gravity(case)
+                f0 = fields(0, 0.0, c["nxy"] * c["nz"])
+                layer_eps, layer_ksl = f0["eps"][::c["nxy"]], f0["Ksl"][::c["nxy"]]
+                ref = partial_bed_dp(layer_eps, layer_ksl, e["U_sup"], dz, form)
+                dp = hist[-1]["dp"] + e["rho"] * g[2] * c["H"]
+                Uz = hist[-1]["U"][:, 2].reshape(c["nz"], c["nxy"]).mean(axis=1) * layer_eps
+                gz = hist[-1]["gradp"][:, 2].reshape(c["nz"], c["nxy"]).mean(axis=1) - e["rho"] * g[2]
+                g_bed = -ksl * e["U_sup"] / e["eps"] ** {"PGF": 2, "FDB": 1}[form]
+                reference[f"dp_{name}_Pa"] = ref
+                metrics[f"dp_{name}_Pa"] = dp
+                metrics[f"rel_err_{name}"] = abs(dp / ref - 1)
+                metrics[f"steady_change_{name}"] = abs(hist[-1]["dp"] - hist[-2]["dp"]) / abs(hist[-1]["dp"])
+                # superficial velocity of the surface bed cell and the first open cell
+                metrics[f"surface_superficial_U_rel_err_{name}"] = float(
+                    np.abs(Uz[layers - 1:layers + 1] / e["U_sup"] - 1).max())
+                # the reported dynamic gradient of the surface bed cell: the bed's own
+                metrics[f"surface_gradp_rel_err_{name}"] = abs(gz[layers - 1] / g_bed - 1)
+    finally:
+        for case in cases:
+            shutil.rmtree(case, ignore_errors=True)
+    tol = {"rel_err": 0.01, "steady_change": 1e-6, "surface_superficial_U_rel": 1e-6,
+           "surface_gradp_rel": 0.01}
+    names = [f"{f}_{n}" for n in beds for f in ("PGF", "FDB")]
+    passed = all(metrics[f"rel_err_{n}"] < tol["rel_err"]
+                 and metrics[f"steady_change_{n}"] < tol["steady_change"]
+                 and metrics[f"surface_superficial_U_rel_err_{n}"] < tol["surface_superficial_U_rel"]
+                 and metrics[f"surface_gradp_rel_err_{n}"] < tol["surface_gradp_rel"] for n in names)
+    return {"passed": passed, "metrics": metrics, "reference": reference, "tolerance": tol}
+
+
 def mass_fields(k: int, t: float, centres: np.ndarray, L: float, period: float) -> dict:
     """Prescribed particle fields of solver-mass in a closed cube of side L [m]:
     eps = 0.6 + 0.15 sin(2 pi t/T) [cos(pi x/L) + cos(pi y/L) cos(pi z/L)], whose cell sum
@@ -232,4 +304,5 @@ def solver_bridges(quick: bool = False) -> dict:
             "reference": {"identical": True, "decomposed_max_rel": 0.0}, "tolerance": tol}
 
 
-CASES = {"solver-ergun": solver_ergun, "solver-mass": solver_mass, "solver-bridges": solver_bridges}
+CASES = {"solver-ergun": solver_ergun, "solver-partial-bed": solver_partial_bed,
+         "solver-mass": solver_mass, "solver-bridges": solver_bridges}
