@@ -57,8 +57,9 @@ def build_simulation(settings, x=None):
                                   friction=p["friction"], restitution=p["restitution"]))
     sim.add_material(dem.Material("wall", E=E_wall, nu=w["nu"], density=p["density"],
                                   friction=w["friction"], restitution=w["restitution"]))
-    sim.set_contact("glass", "glass", law="hertz-mindlin", damping="thornton")
-    sim.set_contact("glass", "wall", law="hertz-mindlin", damping="thornton")
+    law = settings.raw["dem"].get("contact_law", "hertz-mindlin")
+    sim.set_contact("glass", "glass", law=law, damping="thornton")
+    sim.set_contact("glass", "wall", law=law, damping="thornton")
     Lx, Ly, Lz = settings.column
     # the distributor plate is the box's floor, `settings.floor` above the inlet patch
     sim.add_box(lo=(0.0, 0.0, settings.floor), hi=(Lx, Ly, Lz), material="wall")
@@ -89,7 +90,8 @@ def random_fill_positions(settings):
                          f"of column; it is {Lz} m high")
     lo = (0.0, 0.0, z0)
     hi = (Lx, Ly, z0 + h_fill)
-    return dem.insertion.random_fill(lo, hi, settings.n_particles, r, seed=int(pk["seed"]))
+    return dem.insertion.random_fill(lo, hi, settings.n_particles, r, seed=int(pk["seed"]),
+                                     max_tries=int(pk.get("max_tries", 1000)))
 
 
 def settle(sim, settings) -> dict:
