@@ -53,6 +53,8 @@ def test_standalone_run_works(case):
     (lambda c: (c / "0" / "Ksl").unlink(), "field 'Ksl' is missing"),
     (lambda c: set_entry(c / "0/eps", "internalField", "uniform 1.2"), r"field 'eps'.*\(0, 1\]"),
     (lambda c: set_entry(c / "0/Ksl", "internalField", "uniform -3"), r"field 'Ksl'.*>= 0"),
+    (lambda c: (c / "system/fvSchemes").write_text((c / "system/fvSchemes").read_text().replace(
+        "default Euler", "default backward")), r"'ddt\(eps,U\)' is backward.*Euler"),
 ])
 def test_bad_dictionary_or_start_field_is_named(case, edit, match):
     edit(case)
