@@ -36,7 +36,7 @@ from dem.walls import PlaneWall, box_walls
 
 MIN_STEPS_PER_CONTACT = 20
 # particles below which runs use one thread (thread start-up dominates small scenes)
-SMALL_SCENE = int(os.environ.get("DEMFOAM_SERIAL_BELOW", "512"))
+SMALL_SCENE = int(os.environ.get("DEMFOAM_SERIAL_BELOW", "2000"))
 
 
 @dataclass
