@@ -1,4 +1,4 @@
-"""The README example (docs/dem-readme-snippet.md) runs and does what it says."""
+"""The README's ten-line DEM example runs and does what it says."""
 import math
 import os
 import re
@@ -6,11 +6,12 @@ from pathlib import Path
 
 import numpy as np
 
-SNIPPET = Path(__file__).resolve().parents[1] / "docs" / "dem-readme-snippet.md"
+SNIPPET = Path(__file__).resolve().parents[1] / "README.md"
 
 
 def test_readme_example_bounces_and_writes_vtk(tmp_path):
-    code = re.search(r"```python\n(.*?)```", SNIPPET.read_text(), re.S).group(1)
+    section = SNIPPET.read_text().split("## The DEM engine from Python", 1)[1]
+    code = re.search(r"```python\n(.*?)```", section, re.S).group(1)
     cwd = os.getcwd()
     os.chdir(tmp_path)
     try:
