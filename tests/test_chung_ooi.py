@@ -63,3 +63,17 @@ def test_oblique_impact_sliding_noslip_and_microslip(test):
         for mat in T.TESTS[8]["materials"]:
             assert m[f"{mat}_variant_A_vs_B_max_psi2_diff"] <= co.TOL["variant_psi2"]
     assert r["passed"]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", sorted(co.CASES))
+def test_full_sweeps_pass(name):
+    """The full sweeps (all angles / Psi1 values / restitutions, finer dt) as verify.sh runs them."""
+    r = co.CASES[name](quick=False)
+    m = r["metrics"]
+    for key, value in m.items():
+        if key.endswith("gross_sliding_max_rel_err"):
+            assert value <= co.TOL["gross_sliding"]
+        if key.endswith(("err_duration", "err_alpha_max", "err_force_max")):
+            assert value <= co.TOL["hertz"]
+    assert r["passed"]
