@@ -95,16 +95,33 @@ def random_fill_positions(settings):
 
 
 def settle(sim, settings) -> dict:
-    """Run the bed under gravity until it is at rest; returns {"steps", "time", "ke_per_particle"}."""
+    """Run the bed under gravity until it is at rest; returns {"steps", "time", "ke_per_particle"}.
+
+    The fall ends with velocity quenches: over the last `quench_time` [s] of `settle_time`
+    the particle velocities and spins are set to zero every `quench_interval` [s], so that
+    rattlers and slow sliding along frictionless walls do not carry into the fixed-bed steps
+    (the contact overlaps are kept: the bed is at equilibrium when released).
+    """
     import dem
 
     pk = settings.raw["packing"]
-    max_steps = int(math.ceil(pk["settle_time"] / sim.dt))
+    quench_time = float(pk.get("quench_time", 0.0))
+    quench_every = float(pk.get("quench_interval", 0.002))
+    if not 0.0 <= quench_time < pk["settle_time"]:
+        raise ValueError(f"packing.quench_time must lie in [0, settle_time), got {quench_time!r}")
+    max_steps = int(math.ceil((pk["settle_time"] - quench_time) / sim.dt))
     steps = dem.insertion.pour_and_settle(sim, max_steps=max_steps,
                                           ke_per_particle=pk["settle_ke_per_particle"],
                                           check_every=max(1, min(500, max_steps // 20)))
+    n_quench = int(round(quench_time / quench_every)) if quench_time > 0 else 0
+    k_quench = max(1, int(round(quench_every / sim.dt)))
+    for _ in range(n_quench):
+        sim.state.v[:] = 0.0
+        sim.state.omega[:] = 0.0
+        sim.run(k_quench)
+        steps += k_quench
     n = len(sim.state.radius)
-    return {"steps": int(steps), "time": float(steps * sim.dt),
+    return {"steps": int(steps), "time": float(steps * sim.dt), "quenches": n_quench,
             "ke_per_particle": float(sim.kinetic_energy() / n)}
 
 

@@ -50,9 +50,11 @@ def make_schedule(settings, u_ref: float) -> Schedule:
 
 
 def run_bed(settings, out_dir, bridge: str | None = None, log=print, render: bool = True,
-            timeout: float = 60.0) -> dict:
+            timeout: float = 60.0, analyse: bool = True) -> dict:
     """Run one variant into out_dir (replaced if it exists); returns the result dict with
-    rows, metrics, reference, packing, cost, series (t, dP) and the output paths."""
+    rows, metrics, reference, packing, cost, series (t, dP) and the output paths.
+    With analyse=False only packing, cost and series come back (no per-step analysis, which
+    needs at least two velocities on each side of U_mf)."""
     from coupler.case import make_bridge, write_schedule
     from coupler.coupling import CoupledRun, CouplingSettings, check_schedule
     from coupler.bridges.foamcase import set_entry
@@ -148,12 +150,14 @@ def run_bed(settings, out_dir, bridge: str | None = None, log=print, render: boo
     t_dp = np.asarray(t_dp)
     dp = np.asarray(dp) - hydro
     rec_eps = np.asarray(rec_eps)
-    result = post.evaluate(t_dp, dp, rec_t, rec_h, rec_eps, sched, settings, pack)
     cost = {"wall_s": time.perf_counter() - wall0, "wall_packing_s": wall_pack, "wall_coupled_s": wall_c,
             "sim_time_s": sched.t_end, "wall_per_sim_s": wall_c / sched.t_end, "dem_steps": int(dem_steps),
             "coupling_steps": int(n_steps), "particle_steps_per_s": settings.n_particles * dem_steps / wall_c,
             "timings_per_coupling_step_s": run.timings.per_step(), "bridge": bridge,
             "eps_clips": int(run.clips)}
+    if not analyse:
+        return {"packing": pack, "cost": cost, "series": {"t": t_dp, "dP": dp}, "case_dir": str(case_dir)}
+    result = post.evaluate(t_dp, dp, rec_t, rec_h, rec_eps, sched, settings, pack)
     result["cost"] = cost
     result["series"] = {"t": t_dp, "dP": dp}
     paths = post.write_outputs(result, out / "post", t_dp, dp, rec_t, rec_eps, sched, settings)

@@ -25,17 +25,17 @@ TOL = {"plateau_over_weight": 0.03, "slope_over_di_felice": 0.10, "slope_over_er
        "u_mf_over_di_felice": 0.25, "u_mf_over_ergun": 0.25}
 
 #: the determinism check needs no full protocol: one fixed-bed and one bubbling velocity
-DETERMINISM_QUICK = {"packing": {"settle_time": 0.01},
+DETERMINISM_QUICK = {"packing": {"settle_time": 0.012, "quench_time": 0.004},
                      "protocol": {"factors_up": [0.6, 4.0], "factors_down": [], "hold_fixed": 0.004,
                                   "hold_fluid": 0.006, "ramp": 0.001}}
 
 
-def _run(variant: str, tag: str, overrides=None):
+def _run(variant: str, tag: str, overrides=None, analyse: bool = True):
     from coupler.fluidised_bed.run import run_bed
     from coupler.fluidised_bed.settings import load_settings
 
     settings = load_settings(variant, overrides=overrides)
-    return run_bed(settings, OUT / tag, render=False, log=lambda *a: print(*a, flush=True))
+    return run_bed(settings, OUT / tag, render=False, log=lambda *a: print(*a, flush=True), analyse=analyse)
 
 
 def fluidised_bed_small(quick: bool = False) -> dict:
@@ -67,8 +67,8 @@ def fluidised_bed_determinism(quick: bool = False) -> dict:
     """The same bed twice: identical pressure-drop series (and particle states)."""
     variant, over = ("quick", DETERMINISM_QUICK) if quick else ("small", None)
     tag = "fluidised-bed-determinism" + ("-quick" if quick else "")
-    a = _run(variant, tag + "-a", over)
-    b = _run(variant, tag + "-b", over)
+    a = _run(variant, tag + "-a", over, analyse=False)
+    b = _run(variant, tag + "-b", over, analyse=False)
     ta, pa = a["series"]["t"], a["series"]["dP"]
     tb, pb = b["series"]["t"], b["series"]["dP"]
     same_len = ta.shape == tb.shape
