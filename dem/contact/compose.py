@@ -393,7 +393,7 @@ def build(models: list[Model]) -> KernelModule:
     tang_fields = _union(f for law in used if law.slot == "tangential" for f in law.history)
     hist = _union([*ENGINE_HISTORY, *(f for law in used for f in law.history)])
     stateful = any(law.history for law in used if law.slot != "tangential")
-    names: dict[str, str] = {}
+    names: dict[str, tuple] = {}
     chunks = []
     h = hashlib.sha256()
     h.update(TEMPLATE_VERSION.encode())
@@ -402,13 +402,16 @@ def build(models: list[Model]) -> KernelModule:
     for law in used:
         h.update(inspect.getsource(sys.modules[law.kernel.__module__]).encode())
         for fn in _law_functions(law):
-            if fn.__name__ in names and names[fn.__name__] != law.name:
-                raise ValueError(f"kernel function name {fn.__name__!r} used by two laws "
-                                 f"({names[fn.__name__]!r}, {law.name!r}); prefix it")
             if fn.__name__ in names:
+                # a helper shared by two laws (the same function object) is emitted once
+                if names[fn.__name__][1] is not fn:
+                    raise ValueError(f"kernel function name {fn.__name__!r} used by two laws "
+                                     f"({names[fn.__name__][0]!r}, {law.name!r}); prefix it")
                 continue
-            names[fn.__name__] = law.name
-            chunks.append("@njit(cache=True)\n" + textwrap.dedent(inspect.getsource(fn)))
+            names[fn.__name__] = (law.name, fn)
+            src = textwrap.dedent(inspect.getsource(fn))
+            h.update(src.encode())      # a helper may live in another law's module
+            chunks.append("@njit(cache=True)\n" + src)
     desc = [f"{m.normal}/{m.damping}/{m.tangential}/{m.bridge}" for m in models]
     h.update(repr(desc).encode())
     digest = h.hexdigest()[:16]

@@ -19,29 +19,8 @@ History: jp_on (neck exists), jp_amax (a*), jp_rp (R_p), jp_ap (alpha_p).
 """
 import math
 
-from dem.contact.normal.jkr import check_interface_energy, jkr_break_overlap, report_tabor
+from dem.contact.normal.jkr import check_interface_energy, jkr_break_overlap, jkr_root, report_tabor
 from dem.contact.registry import ContactLaw, register, register_preset
-
-
-def jkrp_root(alpha, Rs, c):
-    """s = sqrt(a) on the stable branch of s^4/Rs - c s = alpha, or -1 past the break."""
-    sf = (0.25 * c * Rs) ** (1.0 / 3.0)
-    if alpha < sf * sf * sf * sf / Rs - c * sf:
-        return -1.0
-    pos = alpha if alpha > 0.0 else 0.0
-    s = 2.0 * max((Rs * pos) ** 0.25, (c * Rs) ** (1.0 / 3.0))
-    for _ in range(200):
-        s3 = s * s * s
-        fp = 4.0 * s3 / Rs - c
-        if fp <= 0.0:
-            return sf
-        step = (s3 * s / Rs - c * s - alpha) / fp
-        s -= step
-        if s < sf:
-            return sf
-        if step <= 1e-15 * s:
-            break
-    return s
 
 
 def jkr_plastic_normal(alpha, vn, Rs, ms, pp, h):
@@ -57,13 +36,13 @@ def jkr_plastic_normal(alpha, vn, Rs, ms, pp, h):
         ap = h[H_jp_ap]
         sm = math.sqrt(amax)
         if alpha <= ap + amax * amax / rp - c * sm:        # on the unloading/reloading curve
-            s = jkrp_root(alpha - ap, rp, c)
+            s = jkr_root(alpha - ap, rp, c)
             if s < 0.0:
                 h[H_jp_on] = 0.0
                 return 0.0, 0.0, 0.0, False
             a = s * s
             return 4.0 * E * a * a * a / (3.0 * rp) - 2.0 * E * c * a * s, 2.0 * E * a, a, True
-    s = jkrp_root(alpha, Rs, c)              # virgin curve: alpha' = a^2/R* on both branches
+    s = jkr_root(alpha, Rs, c)              # virgin curve: alpha' = a^2/R* on both branches
     if s < 0.0:
         h[H_jp_on] = 0.0
         return 0.0, 0.0, 0.0, False
@@ -111,7 +90,7 @@ def _reach(p, ctx):
 
 
 register(ContactLaw(slot="normal", name="jkr-plastic", kernel=jkr_plastic_normal,
-                    helpers=(jkrp_root,), params=("Estar", "interface_energy", "yield_pressure"),
+                    helpers=(jkr_root,), params=("Estar", "interface_energy", "yield_pressure"),
                     history=("jp_on", "jp_amax", "jp_rp", "jp_ap"), derive=_derive,
                     reach=_reach, cohesive=True, contact_time=jkr_plastic_contact_time,
                     doc="adhesive elastic-perfectly plastic normal contact (Thornton & Ning 1998)"))
