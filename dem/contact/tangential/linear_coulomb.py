@@ -3,24 +3,15 @@
 For the linear-spring-dashpot model; k_t/k_n = 2/7 gives equal normal and tangential
 oscillation periods for solid spheres. The spring load rotates with the contact plane.
 """
-import math
-
 from dem.contact.registry import ContactLaw, register
+from dem.contact.tangential._spring import spring_coulomb_step
 
 
 def linear_coulomb_tangential(dsx, dsy, dsz, nx, ny, nz, fn, fn_el, a, Rs, ms, dt, pp, h):
     Sx, Sy, Sz = tangent_project(h[H_lc_sx], h[H_lc_sy], h[H_lc_sz], nx, ny, nz)
     kt = pp[P_tangential_ratio] * pp[P_stiffness]
-    Sx += kt * dsx
-    Sy += kt * dsy
-    Sz += kt * dsz
     lim = pp[P_friction] * (fn if fn > 0.0 else 0.0)
-    S = math.sqrt(Sx * Sx + Sy * Sy + Sz * Sz)
-    if S > lim:
-        f = lim / S
-        Sx *= f
-        Sy *= f
-        Sz *= f
+    Sx, Sy, Sz = spring_coulomb_step(Sx, Sy, Sz, kt, dsx, dsy, dsz, lim)
     h[H_lc_sx] = Sx
     h[H_lc_sy] = Sy
     h[H_lc_sz] = Sz
@@ -37,6 +28,7 @@ def _derive(p, ctx):
 
 
 register(ContactLaw(slot="tangential", name="linear-coulomb", kernel=linear_coulomb_tangential,
+                    helpers=(spring_coulomb_step,),
                     params=("friction", "stiffness", "tangential_ratio"),
                     history=("lc_sx", "lc_sy", "lc_sz"), defaults={"tangential_ratio": 2.0 / 7.0},
                     derive=_derive, doc="linear tangential spring with Coulomb cap"))
