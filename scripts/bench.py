@@ -11,7 +11,7 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 from registry import discover  # noqa: E402
-from verify import _clean  # noqa: E402
+from verify import _clean, list_or_check  # noqa: E402
 
 
 def main(argv=None) -> int:
@@ -23,14 +23,9 @@ def main(argv=None) -> int:
     ap.add_argument("--quick", action="store_true", help="small sizes, for a smoke run")
     args = ap.parse_args(argv)
     benches = discover("BENCHMARKS")
-    if args.list or not args.name:
-        for name in sorted(benches):
-            doc = (benches[name].__doc__ or "").strip().splitlines()
-            print(f"{name:24s} {doc[0] if doc else ''}")
-        return 0
-    if args.name not in benches:
-        print(f"unknown benchmark {args.name!r}; known: {', '.join(sorted(benches))}", file=sys.stderr)
-        return 2
+    rc = list_or_check(benches, args.name, args.list, "benchmark", 24)
+    if rc is not None:
+        return rc
     t0 = time.perf_counter()
     res = benches[args.name](quick=args.quick)
     out = {"benchmark": args.name, **res,

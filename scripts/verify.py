@@ -34,6 +34,20 @@ def _clean(obj):
     return obj
 
 
+def list_or_check(found: dict, name: str | None, list_all: bool, what: str, width: int) -> int | None:
+    """With ``list_all`` or no ``name``, print each entry of ``found`` with the first line of its
+    docstring and return 0; for an unknown ``name`` say so on stderr and return 2; else None."""
+    if list_all or not name:
+        for key in sorted(found):
+            doc = (found[key].__doc__ or "").strip().splitlines()
+            print(f"{key:{width}s} {doc[0] if doc else ''}")
+        return 0
+    if name not in found:
+        print(f"unknown {what} {name!r}; known: {', '.join(sorted(found))}", file=sys.stderr)
+        return 2
+    return None
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="scripts/verify.sh")
     ap.add_argument("name", nargs="?")
@@ -42,14 +56,9 @@ def main(argv=None) -> int:
     ap.add_argument("--quick", action="store_true", help="the reduced variant used by the test suite")
     args = ap.parse_args(argv)
     cases = discover("CASES")
-    if args.list or not args.name:
-        for name in sorted(cases):
-            doc = (cases[name].__doc__ or "").strip().splitlines()
-            print(f"{name:32s} {doc[0] if doc else ''}")
-        return 0
-    if args.name not in cases:
-        print(f"unknown case {args.name!r}; known: {', '.join(sorted(cases))}", file=sys.stderr)
-        return 2
+    rc = list_or_check(cases, args.name, args.list, "case", 32)
+    if rc is not None:
+        return rc
     t0 = time.perf_counter()
     try:
         res = cases[args.name](quick=args.quick)
