@@ -22,46 +22,11 @@ from pathlib import Path
 import numpy as np
 
 from ._wait import Poller
-from .base import Bridge, BridgeError, log_has_fatal, log_tail
+from .base import BridgeError, log_has_fatal, log_tail
 from .foamcase import foam_env, get_entry, solver_path
+from .solver import HELLO_INTS, MAGIC, SolverBridge, parse_hello, unpack_fluid
 
-MAGIC = 0x31424644  # "DFB1"
-HELLO_INTS = 7
-
-
-def parse_hello(ints: np.ndarray, reals: np.ndarray) -> dict:
-    """Decode a hello message (int64 header + addressing, float64 [deltaT, rho])."""
-    if ints.size < HELLO_INTS or ints[0] != MAGIC:
-        raise BridgeError("malformed hello message from the solver")
-    n_local = int(ints[3])
-    return {"nprocs": int(ints[1]), "rank": int(ints[2]), "n_local": n_local, "n_global": int(ints[4]),
-            "pid": int(ints[5]), "formulation": "PGF" if ints[6] == 0 else "FDB",
-            "cells": ints[HELLO_INTS:HELLO_INTS + n_local].astype(np.int64),
-            "dt": float(reals[0]), "rho": float(reals[1])}
-
-
-def assemble_hello(hellos: list[dict]):
-    """Check the ranks' hellos against each other; return (n_global, nprocs, dt, rho, form)."""
-    h0 = hellos[0]
-    n = h0["n_global"]
-    seen = np.zeros(n, dtype=np.int64)
-    for h in hellos:
-        if (h["n_global"], h["nprocs"], h["dt"], h["formulation"]) != \
-                (n, h0["nprocs"], h0["dt"], h0["formulation"]):
-            raise BridgeError("solver ranks disagree in their hello messages")
-        np.add.at(seen, h["cells"], 1)
-    if not (seen == 1).all():
-        raise BridgeError("the solver ranks' cell addressing does not cover every cell exactly once")
-    return n, h0["nprocs"], h0["dt"], h0["rho"], h0["formulation"]
-
-
-def unpack_fluid(body: np.ndarray, m: int) -> dict:
-    """Split a fluid message body (10*m values) into U, p, gradp, divTau."""
-    return {"U": body[:3 * m].reshape(m, 3), "p": body[3 * m:4 * m],
-            "gradp": body[4 * m:7 * m].reshape(m, 3), "divTau": body[7 * m:10 * m].reshape(m, 3)}
-
-
-class FileBridge(Bridge):
+class FileBridge(SolverBridge):
     """Start ``demfoamSolver -bridge file`` on a prepared case and talk through files.
 
     case: the OpenFOAM case (meshed; decomposed when ``nprocs`` > 1).
@@ -72,15 +37,8 @@ class FileBridge(Bridge):
 
     def __init__(self, case, *, nprocs: int = 1, dt: float | None = None, timeout: float = 60.0,
                  solver=None, check_fields: bool = True):
-        super().__init__(dt=dt, check_fields=check_fields)
-        if int(nprocs) < 1:
-            raise ValueError(f"nprocs = {nprocs!r}: must be >= 1")
-        if not (timeout > 0):
-            raise ValueError(f"timeout = {timeout!r} s: must be > 0")
-        self.case = Path(case).resolve()
-        self.nprocs_requested = int(nprocs)
-        self.timeout = float(timeout)
-        self._solver = solver
+        super().__init__(case, nprocs=nprocs, dt=dt, timeout=timeout, solver=solver,
+                         check_fields=check_fields)
         self.proc = None
         self.log = self.case / "log.demfoamSolver"
         props = self.case / "constant" / "couplingProperties"
@@ -89,10 +47,6 @@ class FileBridge(Bridge):
     # -- helpers -------------------------------------------------------------------
     def log_tail(self) -> str:
         return log_tail([self.log])
-
-    def _fail(self, msg: str):
-        self._kill()
-        raise BridgeError(f"{msg}\n{self.log_tail()}")
 
     def _alive(self):
         if self.proc is not None and self.proc.poll() is not None:
@@ -146,14 +100,7 @@ class FileBridge(Bridge):
             ints = np.frombuffer(raw, "<i8", count=HELLO_INTS + n_local)
             reals = np.frombuffer(raw, "<f8", offset=8 * (HELLO_INTS + n_local), count=2)
             hellos.append(parse_hello(ints, reals))
-        try:
-            self.n_cells, self.nprocs, self.dt, self.rho, self.formulation = assemble_hello(hellos)
-            if self.nprocs != self.nprocs_requested:
-                raise BridgeError(f"asked for {self.nprocs_requested} solver ranks, got {self.nprocs}")
-            self._check_dt(self.dt)
-        except BridgeError as exc:
-            self._fail(str(exc))
-        self._cells = [h["cells"] for h in hellos]
+        self._adopt_hellos(hellos)
 
     def _exchange(self, step: int, fields: dict) -> dict:
         n = self.n_cells

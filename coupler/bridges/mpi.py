@@ -18,8 +18,8 @@ from pathlib import Path
 import numpy as np
 
 from ._wait import Poller
-from .base import Bridge, BridgeError, log_has_fatal, log_tail
-from .file import HELLO_INTS, assemble_hello, parse_hello, unpack_fluid
+from .base import BridgeError, log_has_fatal, log_tail
+from .solver import SolverBridge, parse_hello, unpack_fluid
 from .foamcase import foam_env, solver_path
 
 TAG_HELLO_I, TAG_HELLO_R, TAG_IN, TAG_OUT = 101, 102, 103, 104
@@ -40,7 +40,7 @@ def _pid_alive(pid: int) -> bool:
         return False
 
 
-class MPIBridge(Bridge):
+class MPIBridge(SolverBridge):
     """Spawn ``demfoamSolver -bridge mpi`` (``nprocs`` ranks) and exchange over MPI.
 
     case: a meshed case (decomposed when ``nprocs`` > 1); dt: the particle side's
@@ -50,15 +50,8 @@ class MPIBridge(Bridge):
 
     def __init__(self, case, *, nprocs: int = 1, dt: float | None = None, timeout: float = 60.0,
                  solver=None, check_fields: bool = True):
-        super().__init__(dt=dt, check_fields=check_fields)
-        if int(nprocs) < 1:
-            raise ValueError(f"nprocs = {nprocs!r}: must be >= 1")
-        if not (timeout > 0):
-            raise ValueError(f"timeout = {timeout!r} s: must be > 0")
-        self.case = Path(case).resolve()
-        self.nprocs_requested = int(nprocs)
-        self.timeout = float(timeout)
-        self._solver = solver
+        super().__init__(case, nprocs=nprocs, dt=dt, timeout=timeout, solver=solver,
+                         check_fields=check_fields)
         self.comm = None
         self._pids: list[int] = []
         self.logs = [self.case / f"log.demfoamSolver.mpi.{r}" for r in range(self.nprocs_requested)]
@@ -73,10 +66,6 @@ class MPIBridge(Bridge):
         if log_has_fatal(self.logs):
             return "the solver stopped with a FatalError"
         return None
-
-    def _fail(self, msg: str):
-        self._kill()
-        raise BridgeError(f"{msg}\n{self.log_tail()}")
 
     def _kill(self):
         for pid in self._pids:
@@ -130,14 +119,7 @@ class MPIBridge(Bridge):
             self._wait_all([req], f"hello from solver rank {r}")
             hellos.append(parse_hello(ints, reals))
             self._pids.append(hellos[-1]["pid"])
-        try:
-            self.n_cells, self.nprocs, self.dt, self.rho, self.formulation = assemble_hello(hellos)
-            if self.nprocs != self.nprocs_requested:
-                raise BridgeError(f"asked for {self.nprocs_requested} solver ranks, got {self.nprocs}")
-            self._check_dt(self.dt)
-        except BridgeError as exc:
-            self._fail(str(exc))
-        self._cells = [h["cells"] for h in hellos]
+        self._adopt_hellos(hellos)
         self._inbufs = [np.empty(2 + 8 * c.size) for c in self._cells]
         self._outbufs = [np.empty(5 + 10 * c.size) for c in self._cells]
 
