@@ -20,6 +20,7 @@ History: jp_on (neck exists), jp_amax (a*), jp_rp (R_p), jp_ap (alpha_p).
 import math
 
 from dem.contact.normal.jkr import check_interface_energy, jkr_break_overlap, jkr_root, report_tabor
+from dem.contact.normal.thornton_plastic import check_yield_pressure, thornton_plastic_contact_time
 from dem.contact.registry import ContactLaw, register, register_preset
 
 
@@ -64,22 +65,9 @@ def jkr_plastic_normal(alpha, vn, Rs, ms, pp, h):
     return nh - 2.0 * E * c * a * s, kn, a, True
 
 
-def jkr_plastic_contact_time(vn, Rs, ms, pp):
-    """min(Hertz duration at vn, half period of the plastic spring pi p_y R*) [s]."""
-    if vn <= 0.0:
-        return math.inf
-    E = pp[P_Estar]
-    t_h = 2.868 * (ms * ms / (Rs * E * E * vn)) ** 0.2
-    t_p = math.pi * math.sqrt(ms / (math.pi * pp[P_yield_pressure] * Rs))
-    return t_h if t_h < t_p else t_p
-
-
 def _derive(p, ctx):
     check_interface_energy(p)
-    py = p.get("yield_pressure")
-    if py is None or not (py > 0.0 and math.isfinite(py)):
-        raise ValueError(f"yield_pressure (limiting contact pressure p_y) must be a finite "
-                         f"value > 0 Pa, got {py!r}")
+    check_yield_pressure(p)
     return {"tabor": report_tabor(p, ctx, "jkr-plastic")}
 
 
@@ -92,6 +80,6 @@ def _reach(p, ctx):
 register(ContactLaw(slot="normal", name="jkr-plastic", kernel=jkr_plastic_normal,
                     helpers=(jkr_root,), params=("Estar", "interface_energy", "yield_pressure"),
                     history=("jp_on", "jp_amax", "jp_rp", "jp_ap"), derive=_derive,
-                    reach=_reach, cohesive=True, contact_time=jkr_plastic_contact_time,
+                    reach=_reach, cohesive=True, contact_time=thornton_plastic_contact_time,
                     doc="adhesive elastic-perfectly plastic normal contact (Thornton & Ning 1998)"))
 register_preset("jkr-plastic", normal="jkr-plastic", tangential="savkoor-briggs")

@@ -61,11 +61,16 @@ def thornton_plastic_contact_time(vn, Rs, ms, pp):
     return t_h if t_h < t_p else t_p
 
 
-def _derive(p, ctx):
+def check_yield_pressure(p):
     py = p.get("yield_pressure")
     if py is None or not (py > 0.0 and math.isfinite(py)):
         raise ValueError(f"yield_pressure (limiting contact pressure p_y = c sigma_y) must be "
                          f"a finite value > 0 Pa, got {py!r}")
+    return py
+
+
+def _derive(p, ctx):
+    check_yield_pressure(p)
     return {}
 
 
