@@ -10,6 +10,19 @@ import numpy as np
 from numba import njit, prange
 
 
+@njit(cache=True, inline="always")
+def _kick_velocity(v, i, force, beta, u, has_drag, h, m):
+    """Half kick of particle i's velocity over h [s] (drag beta implicit, see above)."""
+    if has_drag:
+        b = beta[i]
+        den = 1.0 + h * b / m
+        for a in range(3):
+            v[i, a] = (v[i, a] + h / m * (force[i, a] + b * u[i, a])) / den
+    else:
+        for a in range(3):
+            v[i, a] += h / m * force[i, a]
+
+
 @njit(parallel=True, cache=True)
 def kick_drift(x, v, omega, force, torque, mass, inertia, beta, u, has_drag, h, dt, x_build,
                lo, per, disp2):
@@ -18,14 +31,7 @@ def kick_drift(x, v, omega, force, torque, mass, inertia, beta, u, has_drag, h, 
     n = x.shape[0]
     for i in prange(n):
         m = mass[i]
-        if has_drag:
-            b = beta[i]
-            den = 1.0 + h * b / m
-            for a in range(3):
-                v[i, a] = (v[i, a] + h / m * (force[i, a] + b * u[i, a])) / den
-        else:
-            for a in range(3):
-                v[i, a] += h / m * force[i, a]
+        _kick_velocity(v, i, force, beta, u, has_drag, h, m)
         hi = h / inertia[i]
         d2 = 0.0
         for a in range(3):
@@ -69,19 +75,16 @@ def gather_kick(force, torque, v, omega, mass, inertia, radius, ptr, idx, out, w
                 fx += out[k, 0]
                 fy += out[k, 1]
                 fz += out[k, 2]
-                arm = out[k, 6] * r
-                tx -= arm * out[k, 3]
-                ty -= arm * out[k, 4]
-                tz -= arm * out[k, 5]
             else:
                 k = -1 - k
                 fx -= out[k, 0]
                 fy -= out[k, 1]
                 fz -= out[k, 2]
-                arm = out[k, 6] * r
-                tx -= arm * out[k, 3]
-                ty -= arm * out[k, 4]
-                tz -= arm * out[k, 5]
+            # the buffer holds n x F_t, the same for both particles: the torque sign is too
+            arm = out[k, 6] * r
+            tx -= arm * out[k, 3]
+            ty -= arm * out[k, 4]
+            tz -= arm * out[k, 5]
         for k in range(wptr[i], wptr[i + 1]):
             fx += wout[k, 0]
             fy += wout[k, 1]
@@ -98,14 +101,7 @@ def gather_kick(force, torque, v, omega, mass, inertia, radius, ptr, idx, out, w
         torque[i, 1] = ty
         torque[i, 2] = tz
         if do_kick:
-            if has_drag:
-                b = beta[i]
-                den = 1.0 + h * b / m
-                for a in range(3):
-                    v[i, a] = (v[i, a] + h / m * (force[i, a] + b * u[i, a])) / den
-            else:
-                for a in range(3):
-                    v[i, a] += h / m * force[i, a]
+            _kick_velocity(v, i, force, beta, u, has_drag, h, m)
             hi = h / inertia[i]
             omega[i, 0] += hi * tx
             omega[i, 1] += hi * ty

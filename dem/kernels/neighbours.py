@@ -147,6 +147,20 @@ def prefix_sum(offsets):
 
 
 @njit(cache=True)
+def _carry_row(hist, tc, k, old_hist, old_tc, src):
+    """Row k of the new list takes old row src's history and t_c record (src < 0: a new pair,
+    empty history, no t_c seen)."""
+    if src >= 0:
+        for q in range(hist.shape[1]):
+            hist[k, q] = old_hist[src, q]
+        tc[k] = old_tc[src]
+    else:
+        for q in range(hist.shape[1]):
+            hist[k, q] = 0.0
+        tc[k] = math.inf
+
+
+@njit(cache=True)
 def transfer_pairs(old_ptr, old_idx, old_p1, old_p2, old_pid, old_row, old_hist, old_tc,
                    pid, p1, p2, hist, tc):
     """Copy each new pair's history row and t_c record from the old list; zero if new.
@@ -154,7 +168,6 @@ def transfer_pairs(old_ptr, old_idx, old_p1, old_p2, old_pid, old_row, old_hist,
     The old pair is found through the old incidence row of particle 1 (rows are sorted by the
     partner's persistent id, so a binary search). old_row maps a persistent id to its row in
     the old order (-1: not present); old_pid is the pid of each old row."""
-    width = hist.shape[1]
     for k in range(p1.shape[0]):
         a = pid[p1[k]]
         b = pid[p2[k]]
@@ -177,20 +190,12 @@ def transfer_pairs(old_ptr, old_idx, old_p1, old_p2, old_pid, old_row, old_hist,
                 # our particle was particle 1 there too (e >= 0)
                 if e >= 0 and old_pid[old_p2[e]] == b:
                     src = e
-        if src >= 0:
-            for q in range(width):
-                hist[k, q] = old_hist[src, q]
-            tc[k] = old_tc[src]
-        else:
-            for q in range(width):
-                hist[k, q] = 0.0
-            tc[k] = math.inf
+        _carry_row(hist, tc, k, old_hist, old_tc, src)
 
 
 @njit(cache=True)
 def transfer_walls(old_wptr, old_ww, old_row, old_hist, old_tc, pid, wp, ww, hist, tc):
     """Wall-pair version of transfer_pairs (old rows hold each particle's walls in order)."""
-    width = hist.shape[1]
     for k in range(wp.shape[0]):
         a = pid[wp[k]]
         src = -1
@@ -200,14 +205,7 @@ def transfer_walls(old_wptr, old_ww, old_row, old_hist, old_tc, pid, wp, ww, his
                 if old_ww[e] == ww[k]:
                     src = e
                     break
-        if src >= 0:
-            for q in range(width):
-                hist[k, q] = old_hist[src, q]
-            tc[k] = old_tc[src]
-        else:
-            for q in range(width):
-                hist[k, q] = 0.0
-            tc[k] = math.inf
+        _carry_row(hist, tc, k, old_hist, old_tc, src)
 
 
 @njit(cache=True)
