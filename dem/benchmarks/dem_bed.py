@@ -193,11 +193,13 @@ def _jit_times() -> dict:
         t0 = time.perf_counter()
         cold = _spawn({"mode": "jit"}, threads=2, env_extra=env)
         cold_wall = time.perf_counter() - t0
-        t0 = time.perf_counter()
-        warm = _spawn({"mode": "jit"}, threads=2, env_extra=env)
-        warm_wall = time.perf_counter() - t0
-    return {"jit_cold_s": cold["seconds"], "jit_warm_s": warm["seconds"],
-            "jit_cold_process_s": cold_wall, "jit_warm_process_s": warm_wall}
+        warm, warm_wall = [], []
+        for _ in range(2):           # best of two: a warm run recompiles if sources changed
+            t0 = time.perf_counter()
+            warm.append(_spawn({"mode": "jit"}, threads=2, env_extra=env)["seconds"])
+            warm_wall.append(time.perf_counter() - t0)
+    return {"jit_cold_s": cold["seconds"], "jit_warm_s": min(warm),
+            "jit_cold_process_s": cold_wall, "jit_warm_process_s": min(warm_wall)}
 
 
 def dem_bed(quick: bool = False, log=None) -> dict:
