@@ -167,6 +167,20 @@ def _skip(h, alpha, pp):
     return True
 
 
+@njit(cache=True, inline="always")
+def _store(out, k, fn, ftx, fty, ftz, nx, ny, nz, s, tc):
+    """Buffer row k: F on 1 = fn n + ft, n x ft, lever-arm factor s, shortest t_c seen."""
+    out[k, 0] = fn * nx + ftx
+    out[k, 1] = fn * ny + fty
+    out[k, 2] = fn * nz + ftz
+    out[k, 3] = ny * ftz - nz * fty
+    out[k, 4] = nz * ftx - nx * ftz
+    out[k, 5] = nx * fty - ny * ftx
+    out[k, 6] = s
+    if tc < out[k, 7]:
+        out[k, 7] = tc
+
+
 @njit(parallel=True, cache=True)
 def pair_forces(x, v, omega, radius, mass, material, p1, p2, matpair, pair_params, pair_model,
                 hist, out, per, dt):
@@ -175,15 +189,7 @@ def pair_forces(x, v, omega, radius, mass, material, p1, p2, matpair, pair_param
     for k in prange(p1.shape[0]):
         i = p1[k]
         j = p2[k]
-        dx = x[i, 0] - x[j, 0]
-        dy = x[i, 1] - x[j, 1]
-        dz = x[i, 2] - x[j, 2]
-        if per[0] > 0.0:
-            dx -= per[0] * math.floor(dx / per[0] + 0.5)
-        if per[1] > 0.0:
-            dy -= per[1] * math.floor(dy / per[1] + 0.5)
-        if per[2] > 0.0:
-            dz -= per[2] * math.floor(dz / per[2] + 0.5)
+        dx, dy, dz = min_image(x[i, 0] - x[j, 0], x[i, 1] - x[j, 1], x[i, 2] - x[j, 2], per)
         r1 = radius[i]
         r2 = radius[j]
         d = math.sqrt(dx * dx + dy * dy + dz * dz)
@@ -218,15 +224,7 @@ def pair_forces(x, v, omega, radius, mass, material, p1, p2, matpair, pair_param
         fn, ftx, fty, ftz, tc = contact_model(pair_model[mp], alpha, vn, (vrx + vn * nx) * dt,
                                               (vry + vn * ny) * dt, (vrz + vn * nz) * dt,
                                               nx, ny, nz, r1, r2, Rs, ms, dt, pp, h)
-        out[k, 0] = fn * nx + ftx
-        out[k, 1] = fn * ny + fty
-        out[k, 2] = fn * nz + ftz
-        out[k, 3] = ny * ftz - nz * fty
-        out[k, 4] = nz * ftx - nx * ftz
-        out[k, 5] = nx * fty - ny * ftx
-        out[k, 6] = s
-        if tc < out[k, 7]:
-            out[k, 7] = tc
+        _store(out, k, fn, ftx, fty, ftz, nx, ny, nz, s, tc)
 
 
 @njit(parallel=True, cache=True)
@@ -261,15 +259,7 @@ def wall_forces(x, v, omega, radius, mass, material, wp, ww, wall_point, wall_no
         fn, ftx, fty, ftz, tc = contact_model(pair_model[mp], alpha, vn, (vrx + vn * nx) * dt,
                                               (vry + vn * ny) * dt, (vrz + vn * nz) * dt,
                                               nx, ny, nz, r1, math.inf, r1, mass[i], dt, pp, h)
-        out[k, 0] = fn * nx + ftx
-        out[k, 1] = fn * ny + fty
-        out[k, 2] = fn * nz + ftz
-        out[k, 3] = ny * ftz - nz * fty
-        out[k, 4] = nz * ftx - nx * ftz
-        out[k, 5] = nx * fty - ny * ftx
-        out[k, 6] = a1 / r1
-        if tc < out[k, 7]:
-            out[k, 7] = tc
+        _store(out, k, fn, ftx, fty, ftz, nx, ny, nz, a1 / r1, tc)
 
 
 @njit(cache=True)
@@ -316,15 +306,7 @@ def pair_energy(x, radius, material, p1, p2, matpair, pair_params, pair_model, h
     for k in range(p1.shape[0]):
         i = p1[k]
         j = p2[k]
-        dx = x[i, 0] - x[j, 0]
-        dy = x[i, 1] - x[j, 1]
-        dz = x[i, 2] - x[j, 2]
-        if per[0] > 0.0:
-            dx -= per[0] * math.floor(dx / per[0] + 0.5)
-        if per[1] > 0.0:
-            dy -= per[1] * math.floor(dy / per[1] + 0.5)
-        if per[2] > 0.0:
-            dz -= per[2] * math.floor(dz / per[2] + 0.5)
+        dx, dy, dz = min_image(x[i, 0] - x[j, 0], x[i, 1] - x[j, 1], x[i, 2] - x[j, 2], per)
         r1 = radius[i]
         r2 = radius[j]
         alpha = r1 + r2 - math.sqrt(dx * dx + dy * dy + dz * dz)
@@ -355,6 +337,7 @@ import numpy as np
 from numba import njit, prange
 
 from dem.kernels.integrate import gather_kick, kick_drift
+from dem.kernels.neighbours import min_image
 
 TINY = 1e-300
 STATEFUL = {stateful}
@@ -398,7 +381,8 @@ def build(models: list[Model]) -> KernelModule:
     h = hashlib.sha256()
     h.update(TEMPLATE_VERSION.encode())
     h.update(Path(__file__).read_bytes())
-    h.update((Path(__file__).resolve().parents[1] / "kernels" / "integrate.py").read_bytes())
+    for imported in ("integrate.py", "neighbours.py"):  # numba's cache does not follow imports
+        h.update((Path(__file__).resolve().parents[1] / "kernels" / imported).read_bytes())
     for law in used:
         h.update(inspect.getsource(sys.modules[law.kernel.__module__]).encode())
         for fn in _law_functions(law):

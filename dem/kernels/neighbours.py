@@ -8,6 +8,19 @@ import numpy as np
 from numba import njit, prange
 
 
+@njit(cache=True, inline="always")
+def min_image(dx, dy, dz, per):
+    """Separation (dx, dy, dz) [m] reduced to its nearest periodic image along each axis with a
+    period per[a] > 0 [m] (0: not periodic). Shared with the generated contact kernels."""
+    if per[0] > 0.0:
+        dx -= per[0] * math.floor(dx / per[0] + 0.5)
+    if per[1] > 0.0:
+        dy -= per[1] * math.floor(dy / per[1] + 0.5)
+    if per[2] > 0.0:
+        dz -= per[2] * math.floor(dz / per[2] + 0.5)
+    return dx, dy, dz
+
+
 @njit(cache=True)
 def cell_sort(x, lo, cs, nc):
     """Cell index of every particle and a stable counting-sort permutation by cell.
@@ -94,15 +107,8 @@ def search_pairs(x, radius, pid, cell_start, lo, cs, nc, per, cut_extra, count_o
                     cz = _pick(az, z0, z1, z2)
                     c = (cx * nc[1] + cy) * nc[2] + cz
                     for j in range(max(cell_start[c], i + 1), cell_start[c + 1]):
-                        dx = x[i, 0] - x[j, 0]
-                        dy = x[i, 1] - x[j, 1]
-                        dz = x[i, 2] - x[j, 2]
-                        if per[0] > 0.0:
-                            dx -= per[0] * math.floor(dx / per[0] + 0.5)
-                        if per[1] > 0.0:
-                            dy -= per[1] * math.floor(dy / per[1] + 0.5)
-                        if per[2] > 0.0:
-                            dz -= per[2] * math.floor(dz / per[2] + 0.5)
+                        dx, dy, dz = min_image(x[i, 0] - x[j, 0], x[i, 1] - x[j, 1],
+                                               x[i, 2] - x[j, 2], per)
                         rc = ri + radius[j] + cut_extra
                         if dx * dx + dy * dy + dz * dz < rc * rc:
                             if not count_only:
