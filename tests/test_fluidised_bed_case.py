@@ -94,10 +94,11 @@ def test_paraview_opens_particles_and_fields_at_a_matching_time(meshed):
               (0.02, rng.uniform(0, 1, (90, 3)) * [6e-4, 6e-4, 1e-3])]   # no fluid at 0.02
     pvd = _write_particle_series(meshed / "particles", frames)
     png = meshed / "paraview.png"
-    proc = subprocess.run(["xvfb-run", "-a", "pvpython", str(meshed / "render_paraview.py"),
-                           "--case", str(meshed / "case.foam"), "--particles", str(pvd),
-                           "--out", str(png), "--size", "400", "500"],
-                          capture_output=True, text=True, timeout=240, cwd=meshed)
+    from coupler.fluidised_bed.run import run_xvfb
+
+    proc = run_xvfb(["xvfb-run", "-a", "pvpython", str(meshed / "render_paraview.py"),
+                     "--case", str(meshed / "case.foam"), "--particles", str(pvd),
+                     "--out", str(png), "--size", "400", "500"], timeout=240, cwd=meshed)
     assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
     line = [ln for ln in proc.stdout.splitlines() if ln.startswith("PARAVIEW_SUMMARY ")][-1]
     summary = json.loads(line.split(" ", 1)[1])

@@ -176,6 +176,19 @@ def run_bed(settings, out_dir, bridge: str | None = None, log=print, render: boo
     return result
 
 
+def run_xvfb(cmd, timeout: float, attempts: int = 3, **kw):
+    """Run a pvpython command under xvfb-run, again (up to `attempts`) when the X server was
+    not there for it: xvfb-run -a can hand two simultaneous callers the same display, and
+    VTK then aborts while creating its window, before any work."""
+    for _ in range(attempts):
+        proc = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, **kw)
+        lost_x = "bad X server connection" in proc.stdout + proc.stderr or "CreateAWindow" in proc.stdout + proc.stderr
+        if proc.returncode == 0 or not lost_x:
+            return proc
+        time.sleep(1.0)
+    return proc
+
+
 def render_paraview(case_dir, png, log=print):
     """Run render_paraview.py with pvpython under xvfb-run; None when ParaView is missing."""
     if not (shutil.which("pvpython") and shutil.which("xvfb-run")):
@@ -186,7 +199,7 @@ def render_paraview(case_dir, png, log=print):
     cmd = ["xvfb-run", "-a", "pvpython", str(case_dir / "render_paraview.py"), "--case",
            str(case_dir / "case.foam"), "--particles", str(case_dir / "particles" / "particles.pvd"),
            "--out", str(png)]
-    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
+    proc = run_xvfb(cmd, timeout=600)
     if proc.returncode != 0:
         log(f"[fluidised-bed] ParaView render failed ({proc.returncode}):\n{proc.stdout[-1500:]}{proc.stderr[-1500:]}")
         return None

@@ -64,7 +64,7 @@ def fluidised_bed_small(quick: bool = False) -> dict:
 
 
 def fluidised_bed_determinism(quick: bool = False) -> dict:
-    """The same bed twice: identical pressure-drop series (and particle states)."""
+    """The same bed twice: bit-identical pressure-drop series at every fluid step."""
     variant, over = ("quick", DETERMINISM_QUICK) if quick else ("small", None)
     tag = "fluidised-bed-determinism" + ("-quick" if quick else "")
     a = _run(variant, tag + "-a", over, analyse=False)
