@@ -4,14 +4,9 @@ The default suite runs the quick variants (a 2 x 2-cell column, 2250 particles, 
 velocities; about two minutes); `-m slow` runs the small default bed of
 scripts/run_fluidised_bed.sh through the whole protocol, rising and falling.
 """
-import shutil
-
 import pytest
 
 from coupler.verification import fluidised_bed_cases as fb
-
-pytestmark = pytest.mark.skipif(shutil.which("blockMesh") is None or not fb.ROOT.joinpath(
-    "build", "bin", "demfoamSolver").exists(), reason="needs OpenFOAM and the built demfoamSolver")
 
 
 def _check_small(res):
@@ -27,7 +22,9 @@ def _check_small(res):
 
 
 def test_fluidised_bed_small_quick():
-    _check_small(fb.fluidised_bed_small(quick=True))
+    res = fb.fluidised_bed_small(quick=True)
+    _check_small(res)
+    assert res["metrics"]["plateau_over_weight"] > 0.9
 
 
 def test_fluidised_bed_determinism_quick():
@@ -39,7 +36,9 @@ def test_fluidised_bed_determinism_quick():
 
 @pytest.mark.slow
 def test_fluidised_bed_small_full_protocol():
-    _check_small(fb.fluidised_bed_small(quick=False))
+    res = fb.fluidised_bed_small(quick=False)
+    _check_small(res)
+    assert res["metrics"]["plateau_over_weight"] > 0.9
 
 
 @pytest.mark.slow
