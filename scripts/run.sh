@@ -4,5 +4,5 @@
 # e.g. scripts/run.sh --full, scripts/run.sh --bridge mpi.
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-"$ROOT/scripts/setup.sh"
+DEMFOAM_WITH_PARAVIEW=1 "$ROOT/scripts/setup.sh"   # ParaView renders the picture of the run
 exec "$ROOT/scripts/run_fluidised_bed.sh" "$@"
