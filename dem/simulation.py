@@ -618,7 +618,7 @@ class Simulation:
         s.steps_per_contact = s.min_contact_time / self._dt
         if s.steps_per_contact < MIN_STEPS_PER_CONTACT:
             msg = (f"dt = {self._dt:.3g} s resolves the shortest contact ({s.min_contact_time:.3g} s)"
-                   f" with only {s.steps_per_contact:.1f} steps (< {MIN_STEPS_PER_CONTACT})")
+                   f" with only {s.steps_per_contact:.3g} steps (< {MIN_STEPS_PER_CONTACT})")
             if msg not in s.warnings:
                 s.warnings.append(msg)
                 warnings.warn(msg, RuntimeWarning, stacklevel=3)
