@@ -21,6 +21,15 @@ def _pyplot():
     return plt
 
 
+def _save(plt, fig, path, dpi: int) -> Path:
+    """Lay out, write the PNG and free the figure (matplotlib keeps every open one)."""
+    fig.tight_layout()
+    path = Path(path)
+    fig.savefig(path, dpi=dpi)
+    plt.close(fig)
+    return path
+
+
 def write_steps_csv(path, rows) -> Path:
     """Write one row per velocity step; `rows` are dicts keyed by CSV_COLUMNS."""
     path = Path(path)
@@ -79,11 +88,7 @@ def plot_pressure_drop(path, rows, fit=None, predicted: dict | None = None,
     ax.set_ylim(bottom=0.0)
     ax.legend(fontsize=8)
     ax.grid(alpha=0.3)
-    fig.tight_layout()
-    path = Path(path)
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+    return _save(plt, fig, path, dpi=120)
 
 
 def plot_versus_u(path, rows, key: str, ylabel: str, threshold: float | None = None,
@@ -106,11 +111,7 @@ def plot_versus_u(path, rows, key: str, ylabel: str, threshold: float | None = N
     ax.set_xlim(left=0.0)
     ax.legend(fontsize=8)
     ax.grid(alpha=0.3)
-    fig.tight_layout()
-    path = Path(path)
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+    return _save(plt, fig, path, dpi=120)
 
 
 def plot_pressure_history(path, t, dP, schedule=None) -> Path:
@@ -127,11 +128,7 @@ def plot_pressure_history(path, t, dP, schedule=None) -> Path:
         ax2.set_ylabel("inlet U [mm/s]", color="tab:red")
         ax2.set_xlim(ax.get_xlim())
     ax.grid(alpha=0.3)
-    fig.tight_layout()
-    path = Path(path)
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+    return _save(plt, fig, path, dpi=120)
 
 
 def plot_eps_slice(path, eps_xz, extent, title: str = "") -> Path:
@@ -150,8 +147,4 @@ def plot_eps_slice(path, eps_xz, extent, title: str = "") -> Path:
     ax.set_ylabel("z [mm]")
     if title:
         ax.set_title(title, fontsize=8)
-    fig.tight_layout()
-    path = Path(path)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return _save(plt, fig, path, dpi=110)
