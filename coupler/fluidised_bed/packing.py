@@ -186,3 +186,49 @@ def measure_packing(sim, settings, margin_diameters: float = 2.0) -> PackingRepo
                          coordination_all=float(z_pp.mean()),
                          coordination_core=float(z_pp[core].mean()) if core.any() else float("nan"),
                          rattlers=float(np.mean(z_all == 0)), margin=float(m))
+
+
+def load_packing(path, settings):
+    """The bed saved by :func:`save_packing` (a dem restart file), checked against `settings`:
+    the same particles and the same scene (materials at the run's stiffness, contact laws,
+    walls, gravity, skin, time step) as :func:`build_simulation` would make. Raises ValueError
+    naming what differs, before any step is run."""
+    from pathlib import Path
+
+    import dem
+
+    path = Path(path)
+    if not path.is_file():
+        raise ValueError(f"packing file {path} does not exist")
+    sim = dem.Simulation.load_restart(path)
+    n = len(sim.state.radius)
+    if n != settings.n_particles:
+        raise ValueError(f"packing file {path}: {n} particles, the settings ask for n_particles = "
+                         f"{settings.n_particles}")
+    ref = build_simulation(settings, x=np.asarray(sim.state.x)).to_config()
+    got = sim.to_config()
+    for key in ref:
+        if _canon(ref[key]) != _canon(got.get(key)):
+            raise ValueError(f"packing file {path}: its scene's '{key}' differs from these settings "
+                             f"({got.get(key)!r} vs {ref[key]!r}); make the packing with the same bed.json")
+    r = 0.5 * settings.raw["particles"]["diameter"]
+    if not np.all(sim.state.radius == r):
+        raise ValueError(f"packing file {path}: radii differ from particles.diameter / 2 = {r} m")
+    return sim
+
+
+def save_packing(sim, path) -> None:
+    """Write the settled bed (positions, velocities, contact history, scene) atomically."""
+    sim.save_restart(path)
+
+
+def _canon(value):
+    """A comparable form of a config entry: floats rounded to 12 significant digits (a JSON
+    round trip must not count as a difference)."""
+    if isinstance(value, dict):
+        return {k: _canon(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_canon(v) for v in value]
+    if isinstance(value, float):
+        return float(f"{value:.12g}")
+    return value

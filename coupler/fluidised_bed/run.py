@@ -28,7 +28,7 @@ from . import theory as th
 from .case import prepare_case, run_blockmesh
 from .records import ParticleSeries
 from .schedule import Schedule, write_inlet_table
-from .settings import load_settings
+from .settings import _merge, load_settings
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -50,9 +50,14 @@ def make_schedule(settings, u_ref: float) -> Schedule:
 
 
 def run_bed(settings, out_dir, bridge: str | None = None, log=print, render: bool = True,
-            timeout: float = 60.0, analyse: bool = True) -> dict:
+            timeout: float = 60.0, analyse: bool = True, packing_from=None) -> dict:
     """Run one variant into out_dir (replaced if it exists); returns the result dict with
     rows, metrics, reference, packing, cost, series (t, dP) and the output paths.
+    packing_from: a ``packing.npz`` of an earlier run with the same settings: the bed starts
+    from it (no fill) and settles a further ``packing.settle_time``. Every run writes its
+    settled bed to ``out_dir/packing.npz`` for such reuse, and its raw records to
+    ``out_dir/records.npz`` (also at every particle write) and ``out_dir/run.json``
+    (with the merged settings, so --post-only can redo the analysis).
     With analyse=False only packing, cost and series come back (no per-step analysis, which
     needs at least two velocities on each side of U_mf)."""
     from coupler.case import make_bridge, write_schedule
@@ -61,6 +66,7 @@ def run_bed(settings, out_dir, bridge: str | None = None, log=print, render: boo
     from coupler.mesh import CartesianMesh
 
     out = Path(out_dir)
+    start_sim = packing.load_packing(packing_from, settings) if packing_from is not None else None
     if out.exists():
         shutil.rmtree(out)
     case_dir = prepare_case(out / "case", settings.column, settings.cells)
@@ -71,13 +77,16 @@ def run_bed(settings, out_dir, bridge: str | None = None, log=print, render: boo
     wall0 = time.perf_counter()
     try:
         # --- the packing: random fill, settle with no gas, measure
-        sim = packing.build_simulation(settings)
+        sim = start_sim if start_sim is not None else packing.build_simulation(settings)
         log(f"[fluidised-bed] {settings.variant}: {settings.n_particles} particles, column "
             f"{' x '.join(f'{v * 1e3:g}' for v in settings.column)} mm, cells {settings.cells}, "
             f"E_run = {settings.raw['stiffness']['E_run']:g} Pa, dt = {sim.dt:.4g} s")
         settle_info = packing.settle(sim, settings)
         pack = packing.measure_packing(sim, settings).as_dict()
         pack.update({"settle_" + k: v for k, v in settle_info.items()})
+        pack["settle_total_time"] = float(sim.stats.time)
+        pack["started_from"] = str(packing_from) if packing_from is not None else "random fill"
+        packing.save_packing(sim, out / "packing.npz")
         wall_pack = time.perf_counter() - wall0
         log(f"[fluidised-bed] settled in {settle_info['time']:.4f} s simulated ({wall_pack:.1f} s wall): "
             f"eps core {pack['eps_core']:.3f}, bulk {pack['eps_bulk']:.3f}, coordination "
@@ -128,6 +137,7 @@ def run_bed(settings, out_dir, bridge: str | None = None, log=print, render: boo
                     rec_eps.append(np.array(run.last_vf.eps, dtype=float))
                 if k % write_every == 0:
                     series.write_at(sim, t)
+                    _save_records(out, t_dp, dp, rec_t, rec_h, rec_eps, props.rho_f * props.g * settings.column[2])
                 now = time.perf_counter()
                 if now - last_log > 15.0 or k == n_steps:
                     rate = k / (now - wall_c0)
@@ -145,18 +155,45 @@ def run_bed(settings, out_dir, bridge: str | None = None, log=print, render: boo
     finally:
         _set_threads(threads_before)
 
-    # --- post-processing
+    # --- the raw records first, so a failing analysis loses no run (--post-only redoes it)
     hydro = props.rho_f * props.g * settings.column[2]
-    t_dp = np.asarray(t_dp)
-    dp = np.asarray(dp) - hydro
-    rec_eps = np.asarray(rec_eps)
     cost = {"wall_s": time.perf_counter() - wall0, "wall_packing_s": wall_pack, "wall_coupled_s": wall_c,
             "sim_time_s": sched.t_end, "wall_per_sim_s": wall_c / sched.t_end, "dem_steps": int(dem_steps),
             "coupling_steps": int(n_steps), "particle_steps_per_s": settings.n_particles * dem_steps / wall_c,
             "timings_per_coupling_step_s": run.timings.per_step(), "bridge": bridge,
             "eps_clips": int(run.clips)}
+    _save_records(out, t_dp, dp, rec_t, rec_h, rec_eps, hydro)
+    _write_json(out / "run.json", {"variant": settings.variant, "settings": settings.raw,
+                                   "u_ref": u_ref, "packing": pack, "cost": cost, "complete": True})
+    t_dp = np.asarray(t_dp)
+    dp = np.asarray(dp) - hydro
     if not analyse:
         return {"packing": pack, "cost": cost, "series": {"t": t_dp, "dP": dp}, "case_dir": str(case_dir)}
+    return analyse_run(out, settings, sched, pack, cost, t_dp, dp, rec_t, rec_h, np.asarray(rec_eps),
+                       render=render, log=log)
+
+
+def _write_json(path, obj) -> None:
+    tmp = Path(str(path) + ".tmp")
+    tmp.write_text(json.dumps(obj, indent=1, default=float))
+    tmp.replace(path)
+
+
+def _save_records(out, t_dp, dp, rec_t, rec_h, rec_eps, hydro) -> None:
+    """out/records.npz, atomically: t_dp [s], dp [Pa] (as the solver reports it, hydrostatic
+    head included), rec_t [s], rec_h [m], rec_eps (samples x cells), hydro [Pa]."""
+    tmp = Path(out) / "records.npz.tmp"
+    with open(tmp, "wb") as f:
+        np.savez(f, t_dp=np.asarray(t_dp, float), dp=np.asarray(dp, float), rec_t=np.asarray(rec_t, float),
+                 rec_h=np.asarray(rec_h, float), rec_eps=np.asarray(rec_eps, float), hydro=float(hydro))
+    tmp.replace(Path(out) / "records.npz")
+
+
+def analyse_run(out, settings, sched, pack, cost, t_dp, dp, rec_t, rec_h, rec_eps, render=True, log=print) -> dict:
+    """The per-step table, U_mf, plateau, slopes, bubbles, plots and the ParaView picture of a
+    finished run in `out` (dp here without the hydrostatic head)."""
+    out = Path(out)
+    case_dir = out / "case"
     result = post.evaluate(t_dp, dp, rec_t, rec_h, rec_eps, sched, settings, pack)
     result["cost"] = cost
     result["series"] = {"t": t_dp, "dP": dp}
@@ -174,6 +211,21 @@ def run_bed(settings, out_dir, bridge: str | None = None, log=print, render: boo
     result["paths"] = {k: str(v) for k, v in paths.items()}
     result["case_dir"] = str(case_dir)
     return result
+
+
+def post_only(out, render=True, log=print) -> dict:
+    """Redo the analysis of the finished run in `out` from its run.json and records.npz."""
+    out = Path(out)
+    meta = json.loads((out / "run.json").read_text())
+    if not meta.get("complete"):
+        raise ValueError(f"{out}/run.json: the run did not finish (records end at its last checkpoint)")
+    # the recorded settings are the merged ones: merged again over the template they come back
+    settings = load_settings(meta["variant"], overrides=meta["settings"])
+    sched = make_schedule(settings, meta["u_ref"])
+    with np.load(out / "records.npz") as z:
+        t_dp, dp, rec_t, rec_h, rec_eps, hydro = (z[k] for k in ("t_dp", "dp", "rec_t", "rec_h", "rec_eps", "hydro"))
+    return analyse_run(out, settings, sched, meta["packing"], meta["cost"], t_dp, dp - float(hydro),
+                       list(rec_t), list(rec_h), rec_eps, render=render, log=log)
 
 
 def run_xvfb(cmd, timeout: float, attempts: int = 3, **kw):
@@ -206,6 +258,20 @@ def render_paraview(case_dir, png, log=print):
     return Path(png)
 
 
+def _read_override(text: str) -> dict:
+    """--override's argument: JSON text, or @path to a JSON file; must be an object."""
+    src = text
+    if text.startswith("@"):
+        src = Path(text[1:]).read_text()
+    try:
+        value = json.loads(src)
+    except json.JSONDecodeError as exc:
+        raise SystemExit(f"--override: not valid JSON ({exc}): {text[:200]!r}")
+    if not isinstance(value, dict):
+        raise SystemExit(f"--override: must be a JSON object of bed.json entries, got {type(value).__name__}")
+    return value
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="scripts/run_fluidised_bed.sh",
                                  description="the fluidised bed from fixed bed to bubbling (issue 5)")
@@ -217,6 +283,13 @@ def main(argv=None) -> int:
     ap.add_argument("--formulation", choices=("PGF", "FDB"), help="default: bed.json (PGF)")
     ap.add_argument("--E-run", type=float, dest="E_run", help="Young's modulus of the run [Pa]")
     ap.add_argument("--no-render", action="store_true", help="skip the ParaView picture")
+    ap.add_argument("--packing", help="start from the packing.npz of an earlier run with the same "
+                                      "settings (settles a further packing.settle_time)")
+    ap.add_argument("--override", action="append", default=[], metavar="JSON",
+                    help="entries merged over the variant, as JSON text or @file.json, e.g. "
+                         "'{\"protocol\": {\"hold_fluid\": 0.02}}' (repeatable)")
+    ap.add_argument("--post-only", metavar="DIR",
+                    help="redo the analysis, plots and picture of the finished run in DIR")
     a = ap.parse_args(argv)
     variant = "full" if a.full else "quick" if a.quick else "small"
     overrides = {}
@@ -224,9 +297,15 @@ def main(argv=None) -> int:
         overrides["coupling"] = {"formulation": a.formulation}
     if a.E_run:
         overrides["stiffness"] = {"E_run": a.E_run}
+    for text in a.override:
+        overrides = _merge(overrides, _read_override(text))
     settings = load_settings(variant, overrides=overrides)
     out = Path(a.out) if a.out else ROOT / "results" / f"fluidisedBed-{variant}"
-    res = run_bed(settings, out, bridge=a.bridge, render=not a.no_render)
+    if a.post_only:
+        res = post_only(a.post_only, render=not a.no_render)
+        out = Path(a.post_only)
+    else:
+        res = run_bed(settings, out, bridge=a.bridge, render=not a.no_render, packing_from=a.packing)
     print()
     print(post.summary_text(res, res["cost"]))
     print(f"\noutputs in {out}:")

@@ -1,0 +1,68 @@
+"""Reusing a run's outputs: the settled bed (packing.npz) as the start of another run, and the
+raw records (records.npz, run.json) re-analysed by --post-only into the same results."""
+import json
+
+import numpy as np
+import pytest
+
+from coupler.fluidised_bed import packing
+from coupler.fluidised_bed.run import post_only, run_bed
+from coupler.fluidised_bed.settings import load_settings
+
+SHORT = {"packing": {"settle_time": 0.01, "quench_time": 0.002, "quench_interval": 0.001},
+         "protocol": {"factors_up": [0.3, 0.6, 2.0, 3.0], "factors_down": [],
+                      "hold_fixed": 0.003, "hold_fluid": 0.004, "ramp": 0.0005,
+                      "sample_interval": 0.0005}}
+
+
+@pytest.fixture(scope="module")
+def finished(tmp_path_factory):
+    out = tmp_path_factory.mktemp("bed") / "run"
+    settings = load_settings("quick", overrides=SHORT)
+    res = run_bed(settings, out, render=False, log=lambda *a: None)
+    return out, settings, res
+
+
+def test_post_only_reproduces_the_analysis_exactly(finished):
+    out, _, res = finished
+    first = (out / "post" / "steps.csv").read_bytes()
+    series = (out / "post" / "pressure_drop_series.csv").read_bytes()
+    again = post_only(out, render=False, log=lambda *a: None)
+    assert (out / "post" / "steps.csv").read_bytes() == first
+    assert (out / "post" / "pressure_drop_series.csv").read_bytes() == series
+    assert again["metrics"] == res["metrics"]
+
+
+def test_records_hold_every_fluid_step(finished):
+    out, _, res = finished
+    meta = json.loads((out / "run.json").read_text())
+    assert meta["complete"] is True
+    with np.load(out / "records.npz") as z:
+        assert len(z["t_dp"]) == meta["cost"]["coupling_steps"] == len(res["series"]["t"])
+        np.testing.assert_array_equal(z["dp"] - z["hydro"], res["series"]["dP"])
+
+
+def test_saved_packing_loads_with_the_same_settings(finished):
+    out, settings, res = finished
+    sim = packing.load_packing(out / "packing.npz", settings)
+    assert len(sim.state.x) == settings.n_particles
+    again = packing.measure_packing(sim, settings).as_dict()
+    for key in ("eps_bulk", "height", "coordination_all", "rattlers"):
+        assert again[key] == res["packing"][key]
+
+
+@pytest.mark.parametrize("override, names", [
+    ({"stiffness": {"E_run": 2e5}}, "'materials'"),
+    ({"particles": {"friction": 0.5}}, "'materials'"),
+    ({"n_particles": 2000}, "n_particles"),
+])
+def test_packing_made_with_other_settings_is_refused(finished, override, names):
+    out, _, _ = finished
+    other = load_settings("quick", overrides={**SHORT, **override})
+    with pytest.raises(ValueError, match=names):
+        packing.load_packing(out / "packing.npz", other)
+
+
+def test_missing_packing_file_is_named(tmp_path):
+    with pytest.raises(ValueError, match="does not exist"):
+        packing.load_packing(tmp_path / "nope.npz", load_settings("quick"))
