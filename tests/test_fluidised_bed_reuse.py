@@ -66,3 +66,29 @@ def test_packing_made_with_other_settings_is_refused(finished, override, names):
 def test_missing_packing_file_is_named(tmp_path):
     with pytest.raises(ValueError, match="does not exist"):
         packing.load_packing(tmp_path / "nope.npz", load_settings("quick"))
+
+
+def test_restiffened_bed_keeps_its_packing():
+    """A bed packed at E_pack and carried over to E_run = 3 E_pack keeps its geometry: the
+    particles stay where they were (median sideways move under 1 % of d, under 1 % of them
+    beyond 0.1 d: rattlers), and the void fraction moves by less than 0.005, so runs at the two
+    stiffnesses share the fixed-bed line."""
+    settings = load_settings("quick", overrides={
+        "stiffness": {"E_run": 3e5, "E_pack": 1e5}, "packing": {"resettle_time": 0.004}})
+    soft = packing.build_simulation(settings, E=packing.packing_modulus(settings))
+    assert soft.materials[0].E == 1e5
+    packing.settle(soft, settings)
+    stiff = packing.restiffen(soft, settings)
+    assert stiff.materials[0].E == 3e5 and stiff.dt < soft.dt
+    d = settings.props.d
+    # the new simulation numbers the particles in the soft one's row order, then reorders rows
+    order = np.argsort(np.asarray(stiff.state.pid))
+    shift = (np.asarray(stiff.state.x)[order] - np.asarray(soft.state.x)) / d
+    # sideways: the network stays; upwards the bed rises by its shrinking overlaps (~0.03 d)
+    moved = np.hypot(shift[:, 0], shift[:, 1])
+    assert np.median(moved) < 0.01
+    assert np.mean(moved > 0.1) < 0.01
+    assert 0.0 < np.mean(shift[:, 2]) < 0.1
+    e_soft = packing.measure_packing(soft, settings).eps_bulk
+    e_stiff = packing.measure_packing(stiff, settings).eps_bulk
+    assert abs(e_stiff - e_soft) < 0.005

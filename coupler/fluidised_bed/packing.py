@@ -31,24 +31,26 @@ def rayleigh_time(E: float, nu: float, density: float, radius: float) -> float:
     return math.pi * radius * math.sqrt(density / G) / (0.1631 * nu + 0.8766)
 
 
-def dem_timestep(settings) -> float:
-    """DEM step [s]: the Hertz contact time at the design impact speed over the wanted number
-    of steps per contact, and never above 0.2 Rayleigh times."""
+def dem_timestep(settings, E: float | None = None) -> float:
+    """DEM step [s] at Young's modulus E [Pa] (default the run's, stiffness.E_run): the Hertz
+    contact time at the design impact speed over the wanted number of steps per contact, and
+    never above 0.2 Rayleigh times."""
     p = settings.raw["particles"]
-    E = settings.raw["stiffness"]["E_run"]
+    E = settings.raw["stiffness"]["E_run"] if E is None else E
     d = settings.raw["dem"]
     r = 0.5 * p["diameter"]
     t_c = hertz_contact_time(E, p["nu"], p["density"], r, d["impact_velocity"])
     return min(t_c / d["dt_steps_per_contact"], 0.2 * rayleigh_time(E, p["nu"], p["density"], r))
 
 
-def build_simulation(settings, x=None):
-    """A dem.Simulation of the column: materials at the run's stiffness, walls, particles at x
-    (ndarray(float, shape=(n,3)) [m]) or, with x None, a seeded random loose fill."""
+def build_simulation(settings, x=None, E: float | None = None):
+    """A dem.Simulation of the column: materials at Young's modulus E [Pa] (default the run's,
+    stiffness.E_run), walls, particles at x (ndarray(float, shape=(n,3)) [m]) or, with x None,
+    a seeded random loose fill."""
     import dem
 
     p, w = settings.raw["particles"], settings.raw["walls"]
-    E_run = settings.raw["stiffness"]["E_run"]
+    E_run = settings.raw["stiffness"]["E_run"] if E is None else E
     # walls are softened in the same ratio as the particles, so the pair E* keeps its proportion
     E_wall = w["E"] * E_run / p["E"]
     g = settings.props.g
@@ -67,8 +69,44 @@ def build_simulation(settings, x=None):
     if x is None:
         x = random_fill_positions(settings)
     sim.add_particles(x=np.asarray(x, dtype=float), radius=np.full(len(x), r), material="glass")
-    sim.dt = dem_timestep(settings)
+    sim.dt = dem_timestep(settings, E_run)
     return sim
+
+
+def packing_modulus(settings) -> float:
+    """Young's modulus the bed is packed at [Pa]: stiffness.E_pack, default E_run."""
+    st = settings.raw["stiffness"]
+    return float(st.get("E_pack") or st["E_run"])
+
+
+def restiffen(sim, settings):
+    """The packed bed of `sim` carried over to the run's stiffness E_run: a new simulation at
+    E_run holding the same particles at the same places, at rest (particle ids 0..n-1 follow
+    `sim`'s rows), released for ``packing.resettle_time`` [s] with velocity quenches every
+    ``packing.quench_interval`` [s].
+
+    It carries the geometry, not an equilibrium: the soft bed's overlaps, now stiffer, push
+    outwards and friction (particles and walls) holds most of that back, so a bed carried
+    from 0.1 to 0.3 MPa keeps 0.87 of its mean overlap (0.48 at equilibrium) and its floor carries about 2.9 bed
+    weights (measured, docs/fluidised-bed.md). The fixed-bed pressure drop depends on the
+    geometry only, and the gas releases the prestress when it lifts the bed. Releasing
+    without friction relaxes the overlaps but rearranges the bed (0.1 d median moves, void
+    fraction -0.007), which defeats the purpose.
+
+    Why at all: a softer or stiffer fall packs to another void fraction, so runs that
+    compare stiffnesses must share the packing to compare the coupling alone."""
+    pk = settings.raw["packing"]
+    new = build_simulation(settings, x=np.asarray(sim.state.x).copy())
+    # the packed bed's overlaps are legitimate here; the check is for fresh placements
+    tolerance, new.overlap_tolerance = new.overlap_tolerance, 1.0
+    every = max(1, int(round(float(pk.get("quench_interval", 0.002)) / new.dt)))
+    n = max(1, int(round(float(pk.get("resettle_time", 0.004)) / (every * new.dt))))
+    for _ in range(n):
+        new.state.v[:] = 0.0
+        new.state.omega[:] = 0.0
+        new.run(every)
+    new.overlap_tolerance = tolerance
+    return new
 
 
 def random_fill_positions(settings):

@@ -77,14 +77,21 @@ def run_bed(settings, out_dir, bridge: str | None = None, log=print, render: boo
     wall0 = time.perf_counter()
     try:
         # --- the packing: random fill, settle with no gas, measure
-        sim = start_sim if start_sim is not None else packing.build_simulation(settings)
+        sim = start_sim if start_sim is not None else packing.build_simulation(
+            settings, E=packing.packing_modulus(settings))
         log(f"[fluidised-bed] {settings.variant}: {settings.n_particles} particles, column "
             f"{' x '.join(f'{v * 1e3:g}' for v in settings.column)} mm, cells {settings.cells}, "
             f"E_run = {settings.raw['stiffness']['E_run']:g} Pa, dt = {sim.dt:.4g} s")
         settle_info = packing.settle(sim, settings)
+        settle_clock = float(sim.stats.time)
+        E_pack = packing.packing_modulus(settings) if start_sim is None else settings.raw["stiffness"]["E_run"]
+        if E_pack != settings.raw["stiffness"]["E_run"]:
+            sim = packing.restiffen(sim, settings)
+            log(f"[fluidised-bed] packed at E = {E_pack:g} Pa, carried over to E_run")
         pack = packing.measure_packing(sim, settings).as_dict()
         pack.update({"settle_" + k: v for k, v in settle_info.items()})
-        pack["settle_total_time"] = float(sim.stats.time)
+        pack["settle_total_time"] = settle_clock
+        pack["E_pack"] = float(E_pack)
         pack["started_from"] = str(packing_from) if packing_from is not None else "random fill"
         packing.save_packing(sim, out / "packing.npz")
         wall_pack = time.perf_counter() - wall0
@@ -97,6 +104,9 @@ def run_bed(settings, out_dir, bridge: str | None = None, log=print, render: boo
         u_ref = th.u_mf_di_felice(pack["eps_bulk"], props, cpl["formulation"])
         sched = make_schedule(settings, u_ref)
         write_inlet_table(case_dir, sched)
+        # written now so a run still going (or stopped) can be compared; "complete" at the end
+        _write_json(out / "run.json", {"variant": settings.variant, "settings": settings.raw,
+                                       "u_ref": u_ref, "packing": pack, "complete": False})
         cs = CouplingSettings(formulation=cpl["formulation"], drag=cpl["drag"],
                               void_fraction=cpl["void_fraction"], interpolation=cpl["interpolation"],
                               coupling_interval=int(cpl["coupling_interval"]), dem_dt=sim.dt,
@@ -282,6 +292,8 @@ def main(argv=None) -> int:
     ap.add_argument("--bridge", choices=("file", "mpi"), help="default: bed.json coupling.bridge")
     ap.add_argument("--formulation", choices=("PGF", "FDB"), help="default: bed.json (PGF)")
     ap.add_argument("--E-run", type=float, dest="E_run", help="Young's modulus of the run [Pa]")
+    ap.add_argument("--E-pack", type=float, dest="E_pack",
+                    help="Young's modulus the bed is packed at [Pa] (default E_run), then carried over")
     ap.add_argument("--no-render", action="store_true", help="skip the ParaView picture")
     ap.add_argument("--packing", help="start from the packing.npz of an earlier run with the same "
                                       "settings (settles a further packing.settle_time)")
@@ -297,6 +309,8 @@ def main(argv=None) -> int:
         overrides["coupling"] = {"formulation": a.formulation}
     if a.E_run:
         overrides["stiffness"] = {"E_run": a.E_run}
+    if a.E_pack:
+        overrides = _merge(overrides, {"stiffness": {"E_pack": a.E_pack}})
     for text in a.override:
         overrides = _merge(overrides, _read_override(text))
     settings = load_settings(variant, overrides=overrides)

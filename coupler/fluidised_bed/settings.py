@@ -99,6 +99,8 @@ def load_settings(variant: str = "small", path=None, overrides: dict | None = No
     if not 0 < part["restitution"] <= 1:
         raise ValueError(f"bed.json: 'particles.restitution' must lie in (0, 1], got {part['restitution']!r}")
     _positive(raw["stiffness"], "E_run", "stiffness")
+    if raw["stiffness"].get("E_pack") is not None:
+        _positive(raw["stiffness"], "E_pack", "stiffness")
     coupling = raw["coupling"]
     if coupling.get("formulation") not in ("PGF", "FDB"):
         raise ValueError(f"bed.json: 'coupling.formulation' must be PGF or FDB, got {coupling.get('formulation')!r}")
