@@ -125,6 +125,7 @@ def run_bed(settings, out_dir, bridge: str | None = None, log=print, render: boo
         series = ParticleSeries(case_dir / "particles", every=1, t0=0.0)
         br = make_bridge(bridge, case_dir, 1, dt_f, timeout)
         t_dp, dp, rec_t, rec_h, rec_eps = [], [], [], [], []
+        hydro = props.rho_f * props.g * settings.column[2]  # the gas column's weight [Pa]
         wall_c0 = time.perf_counter()
         steps0 = sim.stats.steps
         try:
@@ -147,7 +148,7 @@ def run_bed(settings, out_dir, bridge: str | None = None, log=print, render: boo
                     rec_eps.append(np.array(run.last_vf.eps, dtype=float))
                 if k % write_every == 0:
                     series.write_at(sim, t)
-                    _save_records(out, t_dp, dp, rec_t, rec_h, rec_eps, props.rho_f * props.g * settings.column[2])
+                    _save_records(out, t_dp, dp, rec_t, rec_h, rec_eps, hydro)
                 now = time.perf_counter()
                 if now - last_log > 15.0 or k == n_steps:
                     rate = k / (now - wall_c0)
@@ -166,7 +167,6 @@ def run_bed(settings, out_dir, bridge: str | None = None, log=print, render: boo
         _set_threads(threads_before)
 
     # --- the raw records first, so a failing analysis loses no run (--post-only redoes it)
-    hydro = props.rho_f * props.g * settings.column[2]
     cost = {"wall_s": time.perf_counter() - wall0, "wall_packing_s": wall_pack, "wall_coupled_s": wall_c,
             "sim_time_s": sched.t_end, "wall_per_sim_s": wall_c / sched.t_end, "dem_steps": int(dem_steps),
             "coupling_steps": int(n_steps), "particle_steps_per_s": settings.n_particles * dem_steps / wall_c,
