@@ -20,48 +20,69 @@ def lattice(lo, hi, spacing: float, offset: float | None = None) -> np.ndarray:
     return np.stack([c.ravel() for c in g], axis=1)
 
 
-def random_fill(lo, hi, n: int, radius, seed: int = 0, max_tries: int = 200) -> np.ndarray:
-    """n non-overlapping sphere centres in [lo + r, hi - r] (n,3) [m], deterministic per seed.
+# The solid fraction (sphere volume / box volume) the fill reaches for 10^4 equal spheres in a
+# box of 22 diameters a side: 0.50 in 6-11 s on one core (0.30 in 1.3 s, 0.58 with 5000
+# sweeps in 38 s); a column 4.4 d wide does not reach 0.50 (its walls exclude more), 3.1 d
+# wide reaches 0.30. Random sequential addition alone stalls between 0.22 and 0.38 (its
+# jamming limit) depending on max_tries.
+RANDOM_FILL_MAX_FRACTION = 0.50
 
-    radius: scalar or (n,) [m]. Random sequential addition with a cell grid; raises
-    ValueError when a sphere cannot be placed after max_tries attempts (too dense: RSA
-    jams near a solid fraction of 0.38)."""
+
+def random_fill(lo, hi, n: int, radius, seed: int = 0, max_tries: int = 200,
+                max_sweeps: int = 2000) -> np.ndarray:
+    """n non-overlapping sphere centres in [lo + r, hi - r] (n,3) [m], deterministic per seed
+    (bit-identical on any machine and thread count).
+
+    radius: scalar or (n,) [m]. Random sequential addition first (a sphere at a uniform random
+    point, kept if it overlaps none placed before; up to max_tries candidates per sphere).
+    When a sphere finds no room, it and the rest go to the least-overlapping of their
+    candidates and the overlaps are then pushed apart, pair by pair (at most max_sweeps
+    sweeps). That reaches a solid fraction of RANDOM_FILL_MAX_FRACTION (0.50) of a box at least
+    ~10 diameters a side (less in narrower ones); above it, or when the sweeps leave an
+    overlap, a ValueError says how many spheres were placed and the fraction asked for."""
+    from .kernels import fill
+
     lo = np.asarray(lo, float)
     hi = np.asarray(hi, float)
-    r = np.broadcast_to(np.asarray(radius, float), (n,)).copy()
-    if np.any(r <= 0):
-        raise ValueError("radius must be > 0 m")
+    n = int(n)
+    r = np.ascontiguousarray(np.broadcast_to(np.asarray(radius, float), (n,)), dtype=float)
+    if n < 1:
+        raise ValueError(f"random_fill needs n >= 1 spheres, got {n}")
+    if lo.shape != (3,) or hi.shape != (3,):
+        raise ValueError(f"random_fill box lo {lo}, hi {hi} must be 3 numbers each [m]")
+    if not np.all(np.isfinite(r)) or np.any(r <= 0):
+        raise ValueError("radius must be finite and > 0 m")
     if np.any(hi - lo <= 2 * r.max()):
         raise ValueError("random_fill box is smaller than one particle")
+    phi = float(np.sum(4.0 / 3.0 * np.pi * r**3) / np.prod(hi - lo))
+    if phi > RANDOM_FILL_MAX_FRACTION:
+        raise ValueError(f"random_fill: {n} particles would fill a solid fraction {phi:.3g} of the box "
+                         f"{lo.tolist()} - {hi.tolist()} m, above the {RANDOM_FILL_MAX_FRACTION} this fill "
+                         "reaches: use a larger box or fewer particles")
     rng = np.random.default_rng(seed)
     cs = 2.0 * r.max()
-    nc = np.maximum(1, ((hi - lo) // cs).astype(int))
-    cells: dict = {}
-    x = np.empty((n, 3))
-    for i in range(n):
-        for _ in range(max_tries):
-            p = lo + r[i] + rng.random(3) * (hi - lo - 2 * r[i])
-            c = np.minimum(((p - lo) // cs).astype(int), nc - 1)
-            ok = True
-            for dx in (-1, 0, 1):
-                for dy in (-1, 0, 1):
-                    for dz in (-1, 0, 1):
-                        for j in cells.get((c[0] + dx, c[1] + dy, c[2] + dz), ()):
-                            if np.sum((x[j] - p) ** 2) < (r[i] + r[j]) ** 2:
-                                ok = False
-                                break
-                        if not ok:
-                            break
-                    if not ok:
-                        break
-                if not ok:
-                    break
-            if ok:
-                x[i] = p
-                cells.setdefault(tuple(c), []).append(i)
-                break
-        else:
-            raise ValueError(f"random_fill placed only {i} of {n} particles; use a larger box")
+    nc = np.maximum(1, ((hi - lo) // cs).astype(np.int64))
+    head = np.full(int(np.prod(nc)), -1, np.int64)
+    nxt = np.full(n, -1, np.int64)
+    x = np.zeros((n, 3))
+    i, tries, status = 0, 0, 1
+    while status == 1:
+        # the candidates are drawn in blocks; the stream is the one of rng.random(3) per try
+        u = rng.random((max(1024, 4 * (n - i)), 3))
+        i, tries, _, status = fill.rsa(lo, hi, r, u, cs, nc, int(max_tries), x, head, nxt, i, tries)
+    if status == 0:
+        return x
+    placed = i
+    k = min(int(max_tries), 32)
+    u = rng.random(((n - i) * k, 3))
+    fill.place_least_overlap(lo, hi, r, u, cs, nc, k, x, head, nxt, i)
+    sweeps, left = fill.relax(lo, hi, r, x, cs, nc, int(max_sweeps), 1e-9)
+    if left:
+        raise ValueError(f"random_fill placed only {placed} of {n} particles without overlap and "
+                         f"{left} overlapping pairs remain after {sweeps} sweeps (solid fraction "
+                         f"{phi:.3g} of the box; this fill reaches {RANDOM_FILL_MAX_FRACTION} in a box "
+                         "of 10 or more diameters a side, less in narrower ones): use a larger box "
+                         "or fewer particles")
     return x
 
 

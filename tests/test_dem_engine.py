@@ -225,5 +225,5 @@ def test_insertion_helpers():
     assert d.min() >= 8e-4 and np.all(y >= 4e-4) and np.all(y <= 1e-2 - 4e-4)
     np.testing.assert_array_equal(y, dem.insertion.random_fill((0, 0, 0), (1e-2,) * 3, 200,
                                                                4e-4, seed=5))
-    with pytest.raises(ValueError, match="placed only"):
+    with pytest.raises(ValueError, match="solid fraction 3.35 of the box"):
         dem.insertion.random_fill((0, 0, 0), (2e-3,) * 3, 100, 4e-4, max_tries=20)
