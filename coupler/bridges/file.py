@@ -1,11 +1,11 @@
 """File bridge: the solver runs as a child process; messages are binary files in
 ``<case>/<bridgeDir>/`` (default ``bridge``), written as ``name.tmp`` and renamed.
 
-  hello.<rank>        solver -> here, once: int64[7 + nLocal] header and cell addressing,
-                      float64[2] (deltaT [s], rho [kg/m^3])
-  in.<step>           here -> solver: int64[4] (magic, step, nCells, stop flag),
+  hello.<rank>        solver -> here, once: int64[8 + nLocal] header (with the run id) and
+                      cell addressing, float64[2] (deltaT [s], rho [kg/m^3])
+  in.<step>           here -> solver: int64[5] (magic, run id, step, nCells, stop flag),
                       float64 eps[n] Ksl[n] Us[3n] f[3n] in global cell order
-  out.<step>.<rank>   solver -> here: int64[4] (magic, step, nLocal, nProcs),
+  out.<step>.<rank>   solver -> here: int64[5] (magic, run id, step, nLocal, nProcs),
                       float64[4] (time, p_in, p_out, dp), U[3m] p[m] gradp[3m] divTau[3m]
                       for the rank's m cells in its local order
 
@@ -84,7 +84,7 @@ class FileBridge(SolverBridge):
         if self.dir.exists():
             shutil.rmtree(self.dir)
         self.dir.mkdir(parents=True)
-        cmd = [str(exe), "-case", str(self.case), "-bridge", "file"]
+        cmd = [str(exe), "-case", str(self.case), "-bridge", "file"] + self._solver_args()
         if self.nprocs_requested > 1:
             cmd = ["mpirun", "-np", str(self.nprocs_requested), "--oversubscribe"] + cmd + ["-parallel"]
         with open(self.log, "w") as fh:
@@ -108,7 +108,7 @@ class FileBridge(SolverBridge):
             if name not in fields:  # unchecked mode: send a short file, as a broken partner would
                 fields = {k: fields[k] for k in ("eps", "Ksl", "Us", "f") if k in fields}
                 break
-        head = np.array([MAGIC, step, n, 0], dtype=np.int64)
+        head = np.array([MAGIC, self.run_id, step, n, 0], dtype=np.int64)
         self._write(f"in.{step}", head, [fields[k].ravel() for k in ("eps", "Ksl", "Us", "f") if k in fields])
         out = {"U": np.empty((n, 3)), "p": np.empty(n), "gradp": np.empty((n, 3)), "divTau": np.empty((n, 3))}
         for r, cells in enumerate(self._cells):
@@ -116,12 +116,14 @@ class FileBridge(SolverBridge):
             self._wait_for(path, f"step {step} from solver rank {r}")
             raw = path.read_bytes()
             path.unlink()
-            head = np.frombuffer(raw, "<i8", count=4)
+            head = np.frombuffer(raw, "<i8", count=5) if len(raw) >= 40 else np.zeros(5, np.int64)
             m = cells.size
-            if head[0] != MAGIC or head[1] != step or head[2] != m or len(raw) != 64 + 80 * m:
+            if head[0] == MAGIC:
+                self._check_run_id(head[1], f"solver message {path.name}")
+            if head[0] != MAGIC or head[2] != step or head[3] != m or len(raw) != 72 + 80 * m:
                 self._fail(f"malformed solver message {path.name}")
-            scal = np.frombuffer(raw, "<f8", offset=32, count=4)
-            part = unpack_fluid(np.frombuffer(raw, "<f8", offset=64, count=10 * m), m)
+            scal = np.frombuffer(raw, "<f8", offset=40, count=4)
+            part = unpack_fluid(np.frombuffer(raw, "<f8", offset=72, count=10 * m), m)
             for k, v in part.items():
                 out[k][cells] = v
         (self.dir / f"in.{step}").unlink(missing_ok=True)
@@ -132,7 +134,7 @@ class FileBridge(SolverBridge):
     def _close(self) -> None:
         if self.proc is None or self.proc.poll() is not None:
             return
-        self._write(f"in.{self._next_step}", np.array([MAGIC, self._next_step, self.n_cells, 1]), [])
+        self._write(f"in.{self._next_step}", np.array([MAGIC, self.run_id, self._next_step, self.n_cells, 1]), [])
         try:
             self.proc.wait(self.timeout)
         except subprocess.TimeoutExpired:

@@ -4,8 +4,9 @@ cells with this process over the intercommunicator.
 
 Messages (float64 unless stated; tags as in coupler/solver/mpiTransport.H):
   101 int64 hello header + the rank's global cell indices, 102 (deltaT, rho)
-  103 here -> rank: (step, stop, eps[m], Ksl[m], Us[3m], f[3m]) in the rank's local order
-  104 rank -> here: (step, time, p_in, p_out, dp, U[3m], p[m], gradp[3m], divTau[3m])
+  103 here -> rank: (step, stop, run id, eps[m], Ksl[m], Us[3m], f[3m]) in the rank's local order
+  104 rank -> here: (step, time, p_in, p_out, dp, run id, U[3m], p[m], gradp[3m], divTau[3m])
+  (the int64 run id travels as the bits of its float64 slot)
 Waiting uses MPI Test/Iprobe with short sleeps; the solver's pids (from the hello) and
 its logs are watched, so a dead solver is reported within a fraction of a second.
 """
@@ -23,6 +24,7 @@ from .solver import SolverBridge, parse_hello, unpack_fluid
 from .foamcase import foam_env, solver_path
 
 TAG_HELLO_I, TAG_HELLO_R, TAG_IN, TAG_OUT = 101, 102, 103, 104
+IN_LEAD, OUT_LEAD = 3, 6  # leading float64 entries of a particle / fluid message
 
 
 def _pid_alive(pid: int) -> bool:
@@ -95,7 +97,8 @@ class MPIBridge(SolverBridge):
         par = " -parallel" if self.nprocs_requested > 1 else ""
         log = shlex.quote(str(self.case / "log.demfoamSolver.mpi.")) + '"${OMPI_COMM_WORLD_RANK:-0}"'
         script = (f"export {exports}; cd {shlex.quote(str(self.case))} && exec {shlex.quote(str(exe))} "
-                  f"-case {shlex.quote(str(self.case))} -bridge mpi{par} > {log} 2>&1")
+                  f"-case {shlex.quote(str(self.case))} -bridge mpi{par} "
+                  f"{' '.join(self._solver_args())} > {log} 2>&1")
         info = MPI.Info.Create()
         info.Set("map_by", ":OVERSUBSCRIBE")  # more solver ranks than cores is allowed
         try:
@@ -120,8 +123,8 @@ class MPIBridge(SolverBridge):
             hellos.append(parse_hello(ints, reals))
             self._pids.append(hellos[-1]["pid"])
         self._adopt_hellos(hellos)
-        self._inbufs = [np.empty(2 + 8 * c.size) for c in self._cells]
-        self._outbufs = [np.empty(5 + 10 * c.size) for c in self._cells]
+        self._inbufs = [np.empty(IN_LEAD + 8 * c.size) for c in self._cells]
+        self._outbufs = [np.empty(OUT_LEAD + 10 * c.size) for c in self._cells]
 
     def _exchange(self, step: int, fields: dict) -> dict:
         from mpi4py import MPI
@@ -131,19 +134,22 @@ class MPIBridge(SolverBridge):
             m = cells.size
             buf = self._inbufs[r]
             buf[0], buf[1] = step, 0
-            buf[2:2 + m] = fields["eps"][cells]
-            buf[2 + m:2 + 2 * m] = fields["Ksl"][cells]
-            buf[2 + 2 * m:2 + 5 * m] = fields["Us"][cells].ravel()
-            buf[2 + 5 * m:2 + 8 * m] = fields["f"][cells].ravel()
+            buf[2:3].view(np.int64)[0] = self.run_id
+            b = buf[IN_LEAD:]
+            b[:m] = fields["eps"][cells]
+            b[m:2 * m] = fields["Ksl"][cells]
+            b[2 * m:5 * m] = fields["Us"][cells].ravel()
+            b[5 * m:8 * m] = fields["f"][cells].ravel()
             reqs.append(self.comm.Isend([buf, MPI.DOUBLE], dest=r, tag=TAG_IN))
             reqs.append(self.comm.Irecv([self._outbufs[r], MPI.DOUBLE], source=r, tag=TAG_OUT))
         self._wait_all(reqs, f"step {step}")
         out = {"U": np.empty((n, 3)), "p": np.empty(n), "gradp": np.empty((n, 3)), "divTau": np.empty((n, 3))}
         for r, cells in enumerate(self._cells):
             buf = self._outbufs[r]
+            self._check_run_id(buf[5:6].view(np.int64)[0], f"the step {step} message of solver rank {r}")
             if int(buf[0]) != step:
                 self._fail(f"solver rank {r} answered step {int(buf[0])}, expected {step}")
-            part = unpack_fluid(buf[5:], cells.size)
+            part = unpack_fluid(buf[OUT_LEAD:], cells.size)
             for k, v in part.items():
                 out[k][cells] = v
         b = self._outbufs[0]
@@ -156,7 +162,8 @@ class MPIBridge(SolverBridge):
             return
         if self._alive():
             self._fail("the solver died before close()")
-        stop = np.array([self._next_step, 1.0])
+        stop = np.array([self._next_step, 1.0, 0.0])
+        stop[2:3].view(np.int64)[0] = self.run_id
         reqs = [self.comm.Isend([stop, MPI.DOUBLE], dest=r, tag=TAG_IN) for r in range(self.nprocs)]
         self._wait_all(reqs, "stop message")
         comm, self.comm = self.comm, None

@@ -3,6 +3,7 @@ fluid messages (the same numbers in a file or an MPI buffer) and ``SolverBridge`
 launch settings, failure reporting and handshake check of a bridge that starts the solver."""
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import numpy as np
@@ -10,7 +11,12 @@ import numpy as np
 from .base import Bridge, BridgeError
 
 MAGIC = 0x31424644  # "DFB1"
-HELLO_INTS = 7
+HELLO_INTS = 8
+
+
+def new_run_id() -> int:
+    """A random 63-bit run id (> 0): the int64 every bridge message of one run carries."""
+    return int.from_bytes(os.urandom(8), "little") & 0x7FFF_FFFF_FFFF_FFFF or 1
 
 
 def parse_hello(ints: np.ndarray, reals: np.ndarray) -> dict:
@@ -19,7 +25,7 @@ def parse_hello(ints: np.ndarray, reals: np.ndarray) -> dict:
         raise BridgeError("malformed hello message from the solver")
     n_local = int(ints[3])
     return {"nprocs": int(ints[1]), "rank": int(ints[2]), "n_local": n_local, "n_global": int(ints[4]),
-            "pid": int(ints[5]), "formulation": "PGF" if ints[6] == 0 else "FDB",
+            "pid": int(ints[5]), "formulation": "PGF" if ints[6] == 0 else "FDB", "run_id": int(ints[7]),
             "cells": ints[HELLO_INTS:HELLO_INTS + n_local].astype(np.int64),
             "dt": float(reals[0]), "rho": float(reals[1])}
 
@@ -61,6 +67,17 @@ class SolverBridge(Bridge):
         self.nprocs_requested = int(nprocs)
         self.timeout = float(timeout)
         self._solver = solver
+        #: this run's id: passed to the solver, carried by every message both ways
+        self.run_id = new_run_id()
+
+    def _solver_args(self) -> list[str]:
+        """The run id and this process's pid for the solver (bridgeStartup.H)."""
+        return ["-runId", str(self.run_id), "-partnerPid", str(os.getpid())]
+
+    def _check_run_id(self, got: int, what: str) -> None:
+        if int(got) != self.run_id:
+            self._fail(f"{what} carries run id {int(got)}, this run is {self.run_id}: another solver "
+                       f"is using {self.case} (or the message is stale)")
 
     def _fail(self, msg: str):
         self._kill()
@@ -69,6 +86,8 @@ class SolverBridge(Bridge):
     def _adopt_hellos(self, hellos: list[dict]) -> None:
         """Take n_cells, nprocs, dt, rho, formulation and the ranks' cells from the hellos;
         a disagreement, a wrong rank count or a dt mismatch stops the solver."""
+        for h in hellos:
+            self._check_run_id(h["run_id"], f"the hello of solver rank {h['rank']}")
         try:
             self.n_cells, self.nprocs, self.dt, self.rho, self.formulation = assemble_hello(hellos)
             if self.nprocs != self.nprocs_requested:

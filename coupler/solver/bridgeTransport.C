@@ -7,7 +7,9 @@
 #include "mpiTransport.H"
 #include "labelIOList.H"
 #include "polyMesh.H"
+#include "bridgeStartup.H"
 #include <unistd.h>
+#include <string>
 
 Foam::bridgeTransport::bridgeTransport
 (
@@ -53,7 +55,7 @@ Foam::bridgeTransport::bridgeTransport
 
 Foam::List<int64_t> Foam::bridgeTransport::helloInts() const
 {
-    List<int64_t> h(7 + globalCells_.size());
+    List<int64_t> h(helloSize + globalCells_.size());
     h[0] = magic;
     h[1] = Pstream::nProcs();
     h[2] = Pstream::myProcNo();
@@ -61,11 +63,43 @@ Foam::List<int64_t> Foam::bridgeTransport::helloInts() const
     h[4] = nGlobal_;
     h[5] = ::getpid();
     h[6] = control_.pgf() ? 0 : 1;
+    h[7] = bridgeStartup::runId();
     forAll(globalCells_, i)
     {
-        h[7 + i] = globalCells_[i];
+        h[helloSize + i] = globalCells_[i];
     }
     return h;
+}
+
+
+void Foam::bridgeTransport::checkRunId
+(
+    int64_t got,
+    const char* what,
+    label step
+) const
+{
+    if (got != bridgeStartup::runId())
+    {
+        FatalErrorInFunction
+            << what << " for step " << step << " carries run id "
+            << std::to_string(got).c_str() << "; this solver belongs to run "
+            << std::to_string(bridgeStartup::runId()).c_str()
+            << ": another run is using this case (or the message is stale)"
+            << exit(FatalError);
+    }
+}
+
+
+void Foam::bridgeTransport::checkPartner(const char* what, label step) const
+{
+    if (bridgeStartup::partnerGone())
+    {
+        FatalErrorInFunction
+            << what << " for step " << step << ": the particle side (pid "
+            << bridgeStartup::partnerPid() << ") has exited; stopping"
+            << exit(FatalError);
+    }
 }
 
 

@@ -11,12 +11,16 @@ Description
     never knows what is on the other side.
 
     Messages, all float64 / int64 in native (little-endian) byte order:
-      hello   int64 [magic, nProcs, rank, nLocal, nGlobal, pid, formulation]
-              float64 [deltaT, rho]  int64 [nLocal global cell indices]
-      in      (particle -> solver) step, stop flag, eps[n] Ksl[n] Us[3n] f[3n]
-      out     (solver -> particle) step, time, p_in, p_out, dp,
+      hello   int64 [magic, nProcs, rank, nLocal, nGlobal, pid, formulation,
+              runId]  int64 [nLocal global cell indices]  float64 [deltaT, rho]
+      in      (particle -> solver) runId, step, stop flag,
+              eps[n] Ksl[n] Us[3n] f[3n]
+      out     (solver -> particle) runId, step, time, p_in, p_out, dp,
               U[3n] p[n] gradp[3n] divTau[3n]
-    The file and MPI transports differ only in how the bytes travel.
+    The file and MPI transports differ only in how the bytes travel.  The
+    run id (-runId, bridgeStartup.H) is in every message both ways: a
+    message of another run (an orphan solver, a stale file) is a FatalError
+    here and a BridgeError on the particle side.
 
 \*---------------------------------------------------------------------------*/
 
@@ -70,6 +74,12 @@ protected:
     List<int64_t> helloInts() const;
     List<double> helloReals() const;
 
+    //- FatalError unless 'got' is this run's id
+    void checkRunId(int64_t got, const char* what, label step) const;
+
+    //- FatalError when the particle side's process has exited
+    void checkPartner(const char* what, label step) const;
+
     //- Pack this rank's fields (size 10*nLocal) in message order
     List<double> packFluid(const fluidMessage& msg) const;
 
@@ -86,6 +96,9 @@ protected:
 public:
 
     static const int64_t magic = 0x31424644;   // "DFB1"
+
+    //- int64 entries of the hello before the cell indices
+    static const label helloSize = 8;
 
     bridgeTransport(const fvMesh& mesh, const couplingControl& control);
 

@@ -30,9 +30,15 @@ Description
 #include "bridgeTransport.H"
 #include "particleFields.H"
 #include "fluidLog.H"
+#include "bridgeStartup.H"
+#include "OSspecific.H"
 
 int main(int argc, char *argv[])
 {
+    // Before anything that can fail: MPI for a spawned serial solver, the
+    // parent-death signal, the run id (bridgeStartup.H)
+    bridgeStartup::init(argc, argv);
+
     argList::addNote
     (
         "Locally-averaged incompressible fluid solver for CFD-DEM coupling"
@@ -43,6 +49,19 @@ int main(int argc, char *argv[])
         "bridge",
         "file|mpi|none",
         "override the 'bridge' entry of constant/couplingProperties"
+    );
+    argList::addOption
+    (
+        "runId",
+        "id",
+        "the run's id (int64, chosen by the particle side): every bridge"
+        " message carries it"
+    );
+    argList::addOption
+    (
+        "partnerPid",
+        "pid",
+        "the particle side's process: the solver stops when it exits"
     );
 
     #include "setRootCase.H"
@@ -68,6 +87,43 @@ int main(int argc, char *argv[])
         << ", coupling interval " << coupling.couplingTime() << " s" << nl;
 
     particleMessage msg;
+
+    // A time folder is complete once its marker exists: written after every
+    // field, removed before the folder is written again.  A restart takes
+    // only marked folders (coupler/case.py latest_restart).
+    auto writeFluid = [&](bool now, label step)
+    {
+        const fileName marker(runTime.timePath()/"uniform"/"demfoamComplete");
+        if (now || runTime.writeTime())
+        {
+            rm(marker);
+        }
+        if (now)
+        {
+            runTime.writeNow();
+        }
+        else
+        {
+            runTime.write();
+        }
+        if (runTime.writeTime())
+        {
+            mkDir(marker.path());
+            OFstream os(marker);
+            os  << "FoamFile\n{\n    version 2.0;\n    format ascii;\n"
+                << "    class dictionary;\n    object demfoamComplete;\n}\n"
+                << "// every field of this time folder has been written\n"
+                << "time " << runTime.timeName() << ";\n"
+                << "step " << step << ";\n"
+                << "runId " << std::to_string(bridgeStartup::runId()).c_str()
+                << ";\n";
+            if (!os.good())
+            {
+                FatalErrorInFunction
+                    << "cannot write " << marker << exit(FatalError);
+            }
+        }
+    };
 
     // Particle fields into the volume fields, checked first
     auto takeParticleFields = [&](const particleMessage& m)
@@ -214,7 +270,7 @@ int main(int argc, char *argv[])
         }
 
         report(step);
-        runTime.write();
+        writeFluid(false, step);
         runTime.printExecutionTime(Info);
     }
 
@@ -222,7 +278,7 @@ int main(int argc, char *argv[])
     {
         if (step > 0 && !runTime.writeTime())
         {
-            runTime.writeNow();
+            writeFluid(true, step);
         }
         bridge->finish();
     }

@@ -4,6 +4,7 @@
 
 #include "fileTransport.H"
 #include "OSspecific.H"
+#include "bridgeStartup.H"
 #include <cstdio>
 #include <chrono>
 #include <thread>
@@ -80,33 +81,40 @@ void Foam::fileTransport::receive(label step, particleMessage& msg)
                 << " s: the particle side has stopped or died"
                 << exit(FatalError);
         }
+        checkPartner("file bridge: waiting for the particle message", step);
         std::this_thread::sleep_for(nap);
         nap = std::min(2*nap, std::chrono::microseconds(2000));
     }
 
+    // header: magic, runId, step, nCells, stop flag
     FILE* fp = std::fopen(path.c_str(), "rb");
-    int64_t head[4] = {0, 0, 0, 0};
-    const bool headOk = fp && std::fread(head, sizeof(int64_t), 4, fp) == 4;
-    if (!headOk || head[0] != magic || head[1] != step)
+    int64_t head[5] = {0, 0, 0, 0, 0};
+    const bool headOk = fp && std::fread(head, sizeof(int64_t), 5, fp) == 5;
+    if (!headOk || head[0] != magic || head[2] != step)
     {
         if (fp) std::fclose(fp);
         FatalErrorInFunction
             << "file bridge: " << path << " is not a particle message for "
             << "step " << step << " (header magic/step " << head[0] << "/"
-            << head[1] << ")" << exit(FatalError);
+            << head[2] << ")" << exit(FatalError);
+    }
+    if (head[1] != bridgeStartup::runId())
+    {
+        std::fclose(fp);
+        checkRunId(head[1], ("file bridge: " + path).c_str(), step);
     }
     msg.step = step;
-    msg.stop = (head[3] != 0);
+    msg.stop = (head[4] != 0);
     if (msg.stop)
     {
         std::fclose(fp);
         return;
     }
-    if (head[2] != nGlobal_)
+    if (head[3] != nGlobal_)
     {
         std::fclose(fp);
         FatalErrorInFunction
-            << "file bridge: " << path << " holds " << head[2]
+            << "file bridge: " << path << " holds " << head[3]
             << " cells, the mesh has " << nGlobal_ << exit(FatalError);
     }
     std::vector<double> body(8*nGlobal_);
@@ -128,8 +136,11 @@ void Foam::fileTransport::receive(label step, particleMessage& msg)
 void Foam::fileTransport::send(const fluidMessage& msg)
 {
     const List<double> body = packFluid(msg);
-    const int64_t head[4] =
-        {magic, msg.step, int64_t(globalCells_.size()), Pstream::nProcs()};
+    const int64_t head[5] =
+    {
+        magic, bridgeStartup::runId(), msg.step,
+        int64_t(globalCells_.size()), Pstream::nProcs()
+    };
     const double scal[4] = {msg.time, msg.pIn, msg.pOut, msg.dp};
     writeAtomic
     (

@@ -12,7 +12,11 @@ Description
       in.<step>           particle side -> solver (global cell order)
       out.<step>.<rank>   solver -> particle side (this rank's cells)
     The particle side removes files it has consumed.  Waiting polls with
-    sleeps growing from 50 us to 2 ms and gives up after bridgeTimeout.
+    sleeps growing from 50 us to 2 ms and gives up after bridgeTimeout, or
+    within 0.1 s of the particle side's exit (-partnerPid).
+    Headers: in int64[5] (magic, runId, step, nCells, stop),
+    out int64[5] (magic, runId, step, nLocal, nProcs) + float64[4]
+    (time, p_in, p_out, dp).
 
 \*---------------------------------------------------------------------------*/
 

@@ -13,6 +13,13 @@ Description
         dt*V-weighted mean of |d(eps)/dt + div(eps u)|, of the signed value,
         and V-weighted mean of |eps - eps_old| (to make the first relative)
 
+    A run that starts at t0 > 0 (a restart) continues the logs: the lines of
+    the earlier run up to t0 are kept (the pressure line at t0 itself is
+    written again by the restart's handshake), later ones are dropped, and
+    new lines are appended, so the history covers the whole run.  The kept
+    part is rewritten through a temporary file and a rename, so a crash
+    never leaves a half-rewritten log.
+
 \*---------------------------------------------------------------------------*/
 
 #ifndef fluidLog_H
@@ -20,16 +27,26 @@ Description
 
 #include "volFields.H"
 #include "surfaceFields.H"
-#include "OFstream.H"
-#include "autoPtr.H"
+#include <fstream>
+#include <memory>
+#include <string>
 
 namespace Foam
 {
 
 class fluidLog
 {
-    autoPtr<OFstream> dpFile_;
-    autoPtr<OFstream> contFile_;
+    std::unique_ptr<std::ofstream> dpFile_;
+    std::unique_ptr<std::ofstream> contFile_;
+
+    //- Open 'path' for appending after keeping the lines of an earlier run
+    //  with time < tKeep (a fresh file with 'header' when tKeep <= 0)
+    static std::unique_ptr<std::ofstream> open
+    (
+        const std::string& path,
+        const char* header,
+        scalar tKeep
+    );
 
 public:
 

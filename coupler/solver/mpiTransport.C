@@ -3,6 +3,8 @@
 \*---------------------------------------------------------------------------*/
 
 #include "mpiTransport.H"
+#include "bridgeStartup.H"
+#include <cstring>
 #include <chrono>
 #include <thread>
 
@@ -14,9 +16,12 @@ Foam::mpiTransport::mpiTransport
 :
     bridgeTransport(mesh, control),
     parent_(MPI_COMM_NULL),
-    ownMpi_(false),
+    ownMpi_(bridgeStartup::ownsMpi()),
     connected_(false)
 {
+    // Normally initialised by bridgeStartup already (serial '-bridge mpi')
+    // or by Pstream (-parallel); here only when 'bridge mpi' came from
+    // couplingProperties alone
     int flag = 0;
     MPI_Initialized(&flag);
     if (!flag)
@@ -93,6 +98,7 @@ void Foam::mpiTransport::wait
                 << " s: the particle side has stopped or died"
                 << exit(FatalError);
         }
+        checkPartner((std::string("mpi bridge: ") + what).c_str(), step);
         std::this_thread::sleep_for(nap);
         nap = std::min(2*nap, std::chrono::microseconds(1000));
         MPI_Test(&req, &done, MPI_STATUS_IGNORE);
@@ -102,11 +108,15 @@ void Foam::mpiTransport::wait
 
 void Foam::mpiTransport::receive(label step, particleMessage& msg)
 {
+    const label lead = 3;
     const label n = globalCells_.size();
-    List<double> buf(2 + 8*n);
+    List<double> buf(lead + 8*n);
     MPI_Request req;
     MPI_Irecv(buf.data(), buf.size(), MPI_DOUBLE, 0, 103, parent_, &req);
     wait(req, "particle message", step);
+    int64_t id = 0;
+    std::memcpy(&id, &buf[2], sizeof(id));   // the run id travels as its bits
+    checkRunId(id, "mpi bridge: particle message", step);
     if (label(buf[0]) != step)
     {
         FatalErrorInFunction
@@ -117,7 +127,7 @@ void Foam::mpiTransport::receive(label step, particleMessage& msg)
     msg.stop = (buf[1] != 0);
     if (!msg.stop)
     {
-        unpackParticle(buf.cdata() + 2, n, identity(n), msg);
+        unpackParticle(buf.cdata() + lead, n, identity(n), msg);
     }
 }
 
@@ -125,15 +135,18 @@ void Foam::mpiTransport::receive(label step, particleMessage& msg)
 void Foam::mpiTransport::send(const fluidMessage& msg)
 {
     const List<double> body = packFluid(msg);
-    List<double> buf(5 + body.size());
+    const label lead = 6;
+    List<double> buf(lead + body.size());
     buf[0] = msg.step;
     buf[1] = msg.time;
     buf[2] = msg.pIn;
     buf[3] = msg.pOut;
     buf[4] = msg.dp;
+    const int64_t id = bridgeStartup::runId();
+    std::memcpy(&buf[5], &id, sizeof(id));
     forAll(body, i)
     {
-        buf[5 + i] = body[i];
+        buf[lead + i] = body[i];
     }
     MPI_Request req;
     MPI_Isend(buf.data(), buf.size(), MPI_DOUBLE, 0, 104, parent_, &req);

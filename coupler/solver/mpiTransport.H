@@ -14,8 +14,10 @@ Description
 
     Tags: 101 hello ints, 102 hello reals, 103 particle -> solver,
     104 solver -> particle.  Message bodies as in bridgeTransport.H, with
-    two leading doubles (step, stop) in a particle message and five
-    (step, time, p_in, p_out, dp) in a fluid message.
+    three leading doubles (step, stop, runId) in a particle message and six
+    (step, time, p_in, p_out, dp, runId) in a fluid message; the int64 run
+    id travels as the bits of its double slot.  Waits also end within 0.1 s
+    of the particle side's exit (-partnerPid).
 
 \*---------------------------------------------------------------------------*/
 
