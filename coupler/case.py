@@ -34,7 +34,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .coupling import CouplingSettings, CoupledRun, check_schedule, read_transport, read_case_settings
+from .coupling import (CouplingSettings, CoupledRun, check_schedule, read_case_settings, read_transport,
+                       write_every_from_control)
 from .mesh import load_mesh
 
 
@@ -198,10 +199,10 @@ def run_case(case, *, bridge: str | None = None, nprocs: int | None = None, end_
     s = CouplingSettings.from_dict(cset)
     if s.bridge == "stub":
         raise ValueError("run_case needs a real solver: bridge 'file' or 'mpi'")
+    write_every = write_every_from_control(case, s)
     write_schedule(case, s)
     prepare_mesh(case, s.nprocs)
     check_schedule(s, case)
-    write_every = int(float(get_entry(case / "system" / "controlDict", "writeInterval", "20")))
     t0 = 0.0
     cd = case / "system" / "controlDict"
     if restart and (found := latest_restart(case)) is not None:

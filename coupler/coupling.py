@@ -48,10 +48,12 @@ class CouplingSettings:
     formulation: "PGF" | "FDB" (must match constant/couplingProperties);
     drag: "di-felice" | "gidaspow" | "beetstra"; void_fraction: "centre" | "divided" |
     "analytic"; eps_min [-]; smoothing_length [m]; interpolation: "trilinear" | "cell";
-    coupling_interval: DEM steps per fluid step; dem_dt [s]; bridge: "file" | "mpi" | "stub";
+    coupling_interval: DEM steps per fluid step (required); dem_dt [s] (required: no default
+    fits every particle size, and the fluid's deltaT follows from the two); bridge: "file" | "mpi" | "stub";
     nprocs: solver ranks; end_time [s] of the coupled run; write_every: coupling steps
     between outputs (0 = the fluid's writeInterval); frozen: keep the particles fixed;
-    progress_every [s] wall time between progress lines (0 = silent).
+    progress_every [s] wall time between progress lines (0 = silent). Every entry is checked
+    against coupler/settings_schema.py (types, ranges, allowed values) on construction.
     """
 
     formulation: str = "PGF"
@@ -60,8 +62,8 @@ class CouplingSettings:
     eps_min: float = vf.DEFAULT_EPS_MIN
     smoothing_length: float = 0.0
     interpolation: str = "trilinear"
-    coupling_interval: int = 50
-    dem_dt: float = 1e-6
+    coupling_interval: int | None = None
+    dem_dt: float | None = None
     bridge: str = "file"
     nprocs: int = 1
     end_time: float = 0.01
@@ -71,41 +73,71 @@ class CouplingSettings:
     extra: dict = field(default_factory=dict)
 
     def __post_init__(self):
-        if int(self.coupling_interval) != self.coupling_interval or self.coupling_interval < 1:
-            raise ValueError(f"coupling_interval = {self.coupling_interval} must be an integer >= 1")
-        self.coupling_interval = int(self.coupling_interval)
-        self.dem_dt, self.end_time = float(self.dem_dt), float(self.end_time)
-        if not (self.dem_dt > 0 and math.isfinite(self.dem_dt)):
-            raise ValueError(f"dem_dt = {self.dem_dt} must be finite and > 0 [s]")
-        if self.void_fraction not in vf.MODELS:
-            raise ValueError(f"void_fraction {self.void_fraction!r} unknown; allowed: {', '.join(vf.MODELS)}")
-        if self.bridge not in ("file", "mpi", "stub"):
-            raise ValueError(f"bridge {self.bridge!r} unknown; allowed: file, mpi, stub")
-        if int(self.nprocs) < 1:
-            raise ValueError(f"nprocs = {self.nprocs} must be >= 1")
-        if not self.end_time > 0:
-            raise ValueError(f"end_time = {self.end_time} must be > 0 [s]")
+        from .settings_schema import COUPLING_REQUIRED, COUPLING_RULES, SettingsError
+
+        for name in self.__dataclass_fields__:
+            value = getattr(self, name)
+            if name in COUPLING_REQUIRED and value is None:
+                raise SettingsError(f"coupling settings: {name} is missing: {COUPLING_REQUIRED[name]}")
+            rule = COUPLING_RULES.get(name)
+            if rule is not None:
+                setattr(self, name, rule.check(value, "coupling settings", name))
 
     @property
     def fluid_dt(self) -> float:
         return self.coupling_interval * self.dem_dt
 
     @classmethod
-    def from_dict(cls, d: dict) -> "CouplingSettings":
+    def from_dict(cls, d: dict, file: str = "coupling settings", path: str = "coupling") -> "CouplingSettings":
+        """From the coupling block of coupling.json: unknown, missing or ill-typed entries are
+        a SettingsError naming ``file`` and the entry."""
+        from .settings_schema import coupling_block
+
+        fields = [k for k in cls.__dataclass_fields__ if k != "extra"]
+        d = coupling_block(fields).check(d, file, path)
         known = {k: v for k, v in d.items() if k in cls.__dataclass_fields__ and k != "extra"}
-        unknown = sorted(set(d) - set(known) - {"extra"})
-        if unknown:
-            raise ValueError(f"coupling settings: unknown entries {unknown}; allowed: "
-                             f"{sorted(k for k in cls.__dataclass_fields__ if k != 'extra')}")
         return cls(**known, extra=dict(d.get("extra", {})))
 
 
 def read_case_settings(case) -> dict:
-    """The case's coupling.json as a dict (``coupling``, ``scene``, optional ``particles``)."""
-    path = Path(case) / SETTINGS_FILE
-    if not path.is_file():
-        raise FileNotFoundError(f"{path}: every coupled case needs a {SETTINGS_FILE}")
-    return json.loads(path.read_text())
+    """The case's coupling.json (``coupling``, ``particles``, ``scene``), checked entry by
+    entry (coupler/settings_schema.py): a bad entry is a SettingsError naming the file and
+    the entry, invalid JSON names the file, line and column."""
+    from .settings_schema import read_case_file
+
+    return read_case_file(Path(case) / SETTINGS_FILE)
+
+
+def write_every_from_control(case, settings: "CouplingSettings") -> int:
+    """Coupling steps between particle writes and restarts, from system/controlDict:
+    ``writeControl timeStep`` -> writeInterval steps; ``runTime``/``adjustableRunTime``/
+    ``adjustable`` -> writeInterval [s] / fluid step, which must be a whole number of steps so
+    the particles are written at the fluid's times; any other writeControl is refused."""
+    from .bridges.foamcase import get_entry
+
+    cd = Path(case) / "system" / "controlDict"
+    control = str(get_entry(cd, "writeControl", "timeStep")).strip()
+    raw = str(get_entry(cd, "writeInterval", "20")).strip()
+    try:
+        interval = float(raw)
+    except ValueError:
+        raise ValueError(f"{cd}: writeInterval = {raw}: must be a number") from None
+    if not (math.isfinite(interval) and interval > 0):
+        raise ValueError(f"{cd}: writeInterval = {raw}: must be > 0")
+    if control == "timeStep":
+        steps = interval
+        unit = "fluid time steps"
+    elif control in ("runTime", "adjustableRunTime", "adjustable"):
+        steps = interval / settings.fluid_dt
+        unit = f"s, {steps:.6g} fluid steps of {settings.fluid_dt:g} s"
+    else:
+        raise ValueError(f"{cd}: writeControl = {control}: must be one of timeStep, runTime, "
+                         f"adjustableRunTime (the particles are written at the fluid's write times)")
+    if abs(steps - round(steps)) > 1e-6 * max(steps, 1.0) or round(steps) < 1:
+        raise ValueError(f"{cd}: writeInterval = {raw} ({unit}): must be a whole number >= 1 of "
+                         f"fluid steps (coupling_interval x dem_dt = {settings.fluid_dt:g} s), so the "
+                         f"particles and restarts are written at the fluid's write times")
+    return int(round(steps))
 
 
 def read_transport(case) -> tuple[float, float]:
@@ -140,6 +172,26 @@ def check_schedule(settings: CouplingSettings, case) -> None:
     form = get_entry(cp, "formulation")
     if form is not None:
         check_formulation(settings.formulation, form)
+
+
+def check_cell_size(mesh, radius, smoothing_length: float = 0.0) -> str | None:
+    """A RuntimeWarning (returned as text) when the smallest fluid cell (cube root of its
+    volume) is smaller than the largest particle diameter and no smoothing_length of at
+    least three diameters spreads the particles over several cells."""
+    radius = np.asarray(radius, float)
+    if radius.size == 0:
+        return None
+    d = 2.0 * float(radius.max())
+    h = float(np.min(np.asarray(mesh.cell_volumes, float))) ** (1.0 / 3.0)
+    if h >= d or smoothing_length >= 3.0 * d * (1.0 - 1e-9):
+        return None
+    msg = (f"fluid cells down to {h:.3g} m (cube root of the smallest cell volume) are smaller than "
+           f"the particle diameter {d:.3g} m: the void fraction and the drag are not meaningful "
+           f"there; use cells of 3-5 diameters or set coupling.smoothing_length >= {3 * d:.3g} m")
+    import warnings
+
+    warnings.warn(msg, RuntimeWarning, stacklevel=3)
+    return msg
 
 
 @dataclass
@@ -187,6 +239,7 @@ class CoupledRun:
         self.last_exchange = None
         self.last_balance = 0.0
         self._cell_of_pid = None
+        self.cell_warning = check_cell_size(mesh, sim.state.radius, settings.smoothing_length)
 
     # -- one-step pieces ---------------------------------------------------------------
     def _state(self):

@@ -17,7 +17,9 @@ Format (all SI)::
      "timestep": {"fraction": 0.2, "impact_velocity": 1.0} | {"dt": 1e-6}}
 
 Keys of a contact entry other than materials/law/normal/damping/tangential/bridge are pair
-parameters. Relative file paths are relative to the scene file.
+parameters (names the contact laws read). Relative file paths are relative to the scene file.
+Every entry is checked first (dem/schema.py): an unknown key, a string where a number belongs,
+a missing entry or an unknown material name is a SettingsError naming the file and the entry.
 """
 from __future__ import annotations
 
@@ -29,18 +31,16 @@ import numpy as np
 
 from dem import insertion
 from dem.materials import Material
+from dem.schema import check_scene, load_json
 from dem.walls import PlaneWall
 
 _SLOT_KEYS = ("law", "normal", "damping", "tangential", "bridge")
 
 
-def simulation_from_config(cfg: dict, base_dir=".", with_particles: bool = False):
+def simulation_from_config(cfg: dict, base_dir=".", with_particles: bool = False, file: str = "scene"):
+    """The Simulation of a scene dict (checked entry by entry; ``file`` names it in errors)."""
     from dem.simulation import Simulation
-    known = {"gravity", "skin", "overlap_tolerance", "materials", "contacts", "walls",
-             "periodic", "particles", "timestep", "dt"}
-    unknown = set(cfg) - known
-    if unknown:
-        raise ValueError(f"unknown scene keys {sorted(unknown)}; allowed {sorted(known)}")
+    cfg = check_scene(cfg, file)
     sim = Simulation(gravity=cfg.get("gravity", (0, 0, 0)), skin=cfg.get("skin"),
                      overlap_tolerance=cfg.get("overlap_tolerance", 0.01))
     for m in cfg.get("materials", []):
@@ -97,9 +97,8 @@ def _add_particles(sim, spec: dict, base: Path) -> None:
 def load_scene(path):
     """Build a Simulation from a JSON scene file (see the module docstring)."""
     path = Path(path)
-    with open(path) as f:
-        cfg = json.load(f)
-    return simulation_from_config(cfg, base_dir=path.parent, with_particles=True)
+    cfg = load_json(path, "scene file")
+    return simulation_from_config(cfg, base_dir=path.parent, with_particles=True, file=str(path))
 
 
 def save_scene(sim, path) -> None:

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import json
 import math
+import numbers
 import os
 import sys
 import tempfile
@@ -29,12 +30,19 @@ from dem.contact.params import PairContext, pair_parameters
 from dem.contact.registry import SLOTS, get_preset
 from dem.kernels import integrate as kint
 from dem.kernels import neighbours as knb
-from dem.materials import Material, effective_modulus
-from dem.state import FIELDS, State
+from dem.materials import Material, effective_modulus, law_parameter_names
+from dem.state import FIELDS, State, StateError, check_memory
 from dem.timestep import hertz_contact_time, rayleigh_time
 from dem.walls import PlaneWall, box_walls
 
 MIN_STEPS_PER_CONTACT = 20
+# accepted particle radii [m] and speeds [m/s]: outside them masses underflow or the contact
+# time estimates overflow, and no contact law here applies
+RADIUS_RANGE = (1e-9, 1e3)
+MAX_SPEED = 1e4
+# a contact overlap above this fraction of the smaller radius is warned about (once per
+# simulation): Hertz theory assumes overlaps small against the radius
+OVERLAP_WARN_FRACTION = 0.1
 # particles below which runs use one thread (thread start-up dominates small scenes)
 SMALL_SCENE = int(os.environ.get("DEMFOAM_SERIAL_BELOW", "2000"))
 
@@ -42,12 +50,15 @@ SMALL_SCENE = int(os.environ.get("DEMFOAM_SERIAL_BELOW", "2000"))
 @dataclass
 class Stats:
     """Run statistics. min_contact_time [s]: shortest contact duration estimated at first touch
-    of any contact (from its approach speed, by the normal law); steps_per_contact: that / dt."""
+    of any contact (from its approach speed, by the normal law); steps_per_contact: that / dt;
+    max_overlap_fraction: largest contact overlap / smaller radius seen (at neighbour rebuilds
+    and at the end of each run)."""
     steps: int = 0
     time: float = 0.0
     rebuilds: int = 0
     min_contact_time: float = math.inf
     steps_per_contact: float = math.inf
+    max_overlap_fraction: float = 0.0
     warnings: list = field(default_factory=list)
 
 
@@ -64,11 +75,13 @@ class Simulation:
         if g.shape != (3,) or not np.all(np.isfinite(g)):
             raise ValueError(f"gravity must be 3 finite numbers [m/s^2], got {gravity!r}")
         self.gravity = g
-        if skin is not None and not (math.isfinite(skin) and skin > 0):
-            raise ValueError(f"skin must be > 0 m, got {skin}")
+        if skin is not None and (isinstance(skin, bool) or not isinstance(skin, numbers.Real)
+                                 or not (math.isfinite(skin) and skin > 0)):
+            raise ValueError(f"skin must be a number > 0 m, got {skin!r}")
         self.skin = skin
-        if not overlap_tolerance >= 0:
-            raise ValueError(f"overlap_tolerance must be >= 0, got {overlap_tolerance}")
+        if isinstance(overlap_tolerance, bool) or not isinstance(overlap_tolerance, numbers.Real) \
+                or not 0 <= overlap_tolerance < 1:
+            raise ValueError(f"overlap_tolerance must be a number in [0, 1), got {overlap_tolerance!r}")
         self.overlap_tolerance = float(overlap_tolerance)
         self.materials: list[Material] = []
         self._mat_index: dict[str, int] = {}
@@ -85,6 +98,8 @@ class Simulation:
         self._has_drag = False
         self._prepared = False
         self._nb = None
+        self._pid_checked = 0          # pids below this passed the initial-overlap check
+        self._dt_checked = False
         self._km = None
         self._stage = 0
 
@@ -119,10 +134,21 @@ class Simulation:
                 slots[s] = val
         if slots["normal"] is None:
             raise ValueError("set_contact needs law= (a preset) or normal=")
-        compose.check_model(compose.Model(**slots))
+        laws = compose.check_model(compose.Model(**slots))
+        read = {"Estar", "Gstar", "friction", "restitution"} | {
+            k for law in laws.values() for k in (*law.params, *law.defaults)}
+        if laws["normal"].cohesive:
+            read.add("z0")          # the Tabor-parameter check of the adhesive laws
+        pair = f"set_contact({mat_a!r}, {mat_b!r})"
         for k, v in params.items():
-            if v is not None and not isinstance(v, (int, float)):
-                raise ValueError(f"contact parameter {k} must be a number, got {v!r}")
+            if k not in read:
+                what = "is not read by this pair's laws" if k in law_parameter_names(builtins=True) \
+                    else "is unknown"
+                model = ", ".join(f"{s} {slots[s]}" for s in SLOTS)
+                raise ValueError(f"{pair}: parameter {k!r} {what} ({model}); allowed: {', '.join(sorted(read))}")
+            if v is not None and (isinstance(v, bool) or not isinstance(v, numbers.Real)
+                                  or not math.isfinite(v)):
+                raise ValueError(f"{pair}: parameter {k} must be a finite number, got {v!r}")
         self._contacts[(min(a, b), max(a, b))] = {"slots": slots, "params": dict(params)}
         self._prepared = False
 
@@ -135,14 +161,22 @@ class Simulation:
         r = np.broadcast_to(np.asarray(radius, float), (n,)).copy()
         if not np.all(np.isfinite(x)):
             raise ValueError("particle positions x must be finite (no NaN/inf)")
-        if not np.all(np.isfinite(r)) or np.any(r <= 0):
-            raise ValueError(f"radius must be finite and > 0 m, got min {r.min() if n else None}")
+        if n and not (np.all(np.isfinite(r)) and RADIUS_RANGE[0] <= r.min() and r.max() <= RADIUS_RANGE[1]):
+            bad = r[~(np.isfinite(r) & (r >= RADIUS_RANGE[0]) & (r <= RADIUS_RANGE[1]))][0]
+            raise ValueError(f"radius = {bad} m: must be in [{RADIUS_RANGE[0]:g}, {RADIUS_RANGE[1]:g}] m")
         mid = self.material_id(material)
         mat = self.materials[mid]
         vel = np.zeros((n, 3)) if v is None else np.array(np.broadcast_to(np.asarray(v, float), (n, 3)))
         om = np.zeros((n, 3)) if omega is None else np.array(np.broadcast_to(np.asarray(omega, float), (n, 3)))
         if not (np.all(np.isfinite(vel)) and np.all(np.isfinite(om))):
             raise ValueError("particle velocities v and omega must be finite")
+        if n and np.abs(vel).max() > MAX_SPEED:
+            raise ValueError(f"particle velocity v = {np.abs(vel).max():g} m/s: each component must be "
+                             f"<= {MAX_SPEED:g} m/s")
+        if n and np.max(np.abs(om) * r[:, None]) > MAX_SPEED:
+            raise ValueError(f"particle angular velocity omega: |omega| radius = "
+                             f"{np.max(np.abs(om) * r[:, None]):g} m/s must be <= {MAX_SPEED:g} m/s")
+        check_memory(self.state.n + n, "add_particles")
         mass = mat.density * 4.0 / 3.0 * np.pi * r ** 3
         pid = np.arange(self._next_pid, self._next_pid + n, dtype=np.int64)
         self._next_pid += n
@@ -179,23 +213,52 @@ class Simulation:
 
     @dt.setter
     def dt(self, value: float) -> None:
+        if isinstance(value, bool) or not isinstance(value, numbers.Real):
+            raise ValueError(f"dt must be a number > 0 [s], got {value!r}")
         value = float(value)
         if not (math.isfinite(value) and value > 0):
-            raise ValueError(f"dt must be > 0 s, got {value}")
+            raise ValueError(f"dt must be > 0 s and finite, got {value}")
+        self._dt_checked = False        # checked against the contact time at the next run
         # time = t_base + (steps - steps_base) dt: independent of how runs are chunked
         self._t_base, self._steps_base = self.stats.time, self.stats.steps
         self._dt = value
 
     def _impact_velocity(self, impact_velocity):
         if impact_velocity is not None:
-            if not impact_velocity > 0:
-                raise ValueError(f"impact_velocity must be > 0 m/s, got {impact_velocity}")
+            if isinstance(impact_velocity, bool) or not isinstance(impact_velocity, numbers.Real) \
+                    or not 0 < impact_velocity <= MAX_SPEED:
+                raise ValueError(f"impact_velocity = {impact_velocity!r}: must be a number in "
+                                 f"(0, {MAX_SPEED:g}] m/s")
             return float(impact_velocity)
-        vmax = float(np.max(np.linalg.norm(self.state.v, axis=1))) if self.state.n else 0.0
-        return max(1.0, 2.0 * vmax)
+        v = self.state.v
+        vmax = float(np.max(np.linalg.norm(v, axis=1))) if self.state.n else 0.0
+        if not vmax <= math.sqrt(3.0) * MAX_SPEED:
+            k = int(np.argmax(np.linalg.norm(v, axis=1)))
+            raise StateError(f"particle {int(self.state.pid[k])}: v = {v[k].tolist()} m/s: each "
+                             f"component must be finite and <= {MAX_SPEED:g} m/s")
+        drop = math.sqrt(vmax * vmax + 2.0 * float(np.linalg.norm(self.gravity)) * self.drop_height())
+        return max(1.0, 2.0 * vmax, drop)
+
+    def drop_height(self) -> float:
+        """Height [m] the highest particle can fall along gravity: down to the highest floor
+        wall (a plane facing against gravity) below the lowest particle, else to the lowest
+        particle. Gives the impact speed sqrt(v^2 + 2 g h) the time step is chosen for."""
+        g = float(np.linalg.norm(self.gravity))
+        if g == 0.0 or self.state.n == 0:
+            return 0.0
+        up = -self.gravity / g
+        z = self.state.x @ up
+        floor = float(np.min(z - self.state.radius))
+        floors = [float(np.dot(w.point, up)) for w in self.walls if np.dot(w.normal, up) > 0.5]
+        below = [f for f in floors if f <= floor]
+        if below:
+            floor = max(below)
+        return max(0.0, float(z.max()) - floor)
 
     def critical_times(self, impact_velocity=None) -> tuple[float, float]:
-        """(Rayleigh time, shortest Hertz contact time) [s] over the scene's materials."""
+        """(Rayleigh time, shortest Hertz contact time) [s] over the scene's materials. The
+        default impact velocity is max(1 m/s, twice the largest particle speed, the speed of a
+        fall through :meth:`drop_height` under gravity)."""
         if self.state.n == 0:
             raise ValueError("no particles: add particles before choosing the time step")
         v = self._impact_velocity(impact_velocity)
@@ -221,10 +284,14 @@ class Simulation:
         return t_r, t_h
 
     def set_timestep(self, fraction: float = 0.2, impact_velocity=None) -> float:
-        """dt = fraction * min(Rayleigh time, Hertz contact time at impact_velocity [m/s])."""
-        if not 0 < fraction <= 1:
-            raise ValueError(f"time-step fraction must be in (0, 1], got {fraction}")
-        self.dt = fraction * min(self.critical_times(impact_velocity))
+        """dt = min(fraction * min(t_Rayleigh, t_Hertz), t_Hertz / MIN_STEPS_PER_CONTACT):
+        the Hertz contact time at ``impact_velocity`` [m/s] (default: the scene's, see
+        :meth:`critical_times`) is always resolved by at least 20 steps, which for soft
+        materials is the binding limit (Rayleigh's is for stiff ones)."""
+        if isinstance(fraction, bool) or not isinstance(fraction, numbers.Real) or not 0 < fraction <= 1:
+            raise ValueError(f"time-step fraction = {fraction!r}: must be a number in (0, 1]")
+        t_r, t_h = self.critical_times(impact_velocity)
+        self.dt = min(fraction * min(t_r, t_h), t_h / MIN_STEPS_PER_CONTACT)
         return self._dt
 
     # ------------------------------------------------------------------ coupling hooks
@@ -345,20 +412,23 @@ class Simulation:
         st = self.state
         if st.n == 0:
             raise ValueError("no particles in the simulation")
-        for name in ("x", "v", "omega", "external_force"):
-            if not np.all(np.isfinite(getattr(st, name))):
-                raise ValueError(f"particle {name} must be finite (found NaN/inf)")
-        if np.any(~np.isfinite(st.radius)) or np.any(st.radius <= 0):
-            raise ValueError("radius must be finite and > 0 m")
+        st.check("at the start of the run")
         if self._dt is None:
             raise ValueError("dt is not set: call sim.set_timestep(fraction) or set sim.dt [s]")
         if self.skin is None:
             self.skin = 0.2 * float(st.radius.mean())
+        self._check_dt(self._dt)
+
+    def _check_dt(self, dt: float) -> None:
         _, t_h = self.critical_times()
-        if self._dt > 0.5 * t_h:
-            raise ValueError(f"dt = {self._dt:.3g} s resolves no contact: the shortest Hertz "
+        if not t_h > 0:
+            raise ValueError(f"the shortest Hertz contact time is {t_h:.3g} s: check the materials' E "
+                             f"and density and the particle radii and speeds")
+        if dt > 0.5 * t_h:
+            raise ValueError(f"dt = {dt:.3g} s resolves no contact: the shortest Hertz "
                              f"contact time is {t_h:.3g} s; dt must be < {0.5 * t_h:.3g} s "
                              "(aim for < 1/20 of it)")
+        self._dt_checked = True
 
     def _prepare(self) -> None:
         if self._prepared:
@@ -376,13 +446,17 @@ class Simulation:
                 xa = self.state.x[:, a]
                 xa -= L * np.floor((xa - self.periodic_lo[a]) / L)
         fresh = self._nb is None
+        check_memory(self.state.n, "the neighbour build")
         if fresh:
             self._nb = _empty_lists(self._km.width)
         elif self._nb["hist"].shape[1] != self._km.width:
             self._remap_history()
         self._rebuild()
-        if fresh:
-            self._check_overlaps()
+        # particles added after a run are checked like those of the start; the overlaps of
+        # the others are the run's own
+        if self._pid_checked < self._next_pid:
+            self._check_overlaps(self._pid_checked)
+            self._pid_checked = self._next_pid
         self._initial_forces()
         self._prepared = True
 
@@ -397,13 +471,16 @@ class Simulation:
                     new[:, q] = old[:, old_names.index(name)]
             self._nb[key] = new
 
-    def _check_overlaps(self) -> None:
+    def _check_overlaps(self, new_from: int = 0) -> None:
+        """Initial overlaps of the particles with pid >= new_from (with anything)."""
         nb, st = self._nb, self.state
         tol = self.overlap_tolerance
         if nb["p1"].size:
             d = self._pair_vectors()[1]
             r1, r2 = st.radius[nb["p1"]], st.radius[nb["p2"]]
             rel = (r1 + r2 - d) / np.minimum(r1, r2)
+            if new_from:
+                rel = np.where(np.maximum(st.pid[nb["p1"]], st.pid[nb["p2"]]) >= new_from, rel, -np.inf)
             if rel.max() > tol:
                 k = int(rel.argmax())
                 raise ValueError(f"initial overlap of particles {st.pid[nb['p1'][k]]} and "
@@ -412,6 +489,8 @@ class Simulation:
         if nb["wp"].size:
             dw = self._wall_distances()
             rel = (st.radius[nb["wp"]] - dw) / st.radius[nb["wp"]]
+            if new_from:
+                rel = np.where(st.pid[nb["wp"]] >= new_from, rel, -np.inf)
             if rel.max() > tol:
                 k = int(rel.argmax())
                 raise ValueError(f"initial overlap of particle {st.pid[nb['wp'][k]]} with wall "
@@ -443,6 +522,9 @@ class Simulation:
 
     def _rebuild(self) -> None:
         st, nb = self.state, self._nb
+        # a NaN would otherwise sort into no cell and spread silently through the contacts
+        st.check(f"at a neighbour rebuild (after step {self.stats.steps} of the previous run() call)"
+                 if self._prepared else "at the start of the run")
         self._fold_contact_time()
         n = st.n
         # the old order's pids (rows are permuted below) and pid -> old row
@@ -511,6 +593,20 @@ class Simulation:
         self._wall_travel = np.zeros(1)
         self._disp2 = np.empty(n)
         self.stats.rebuilds += 1
+        self._note_overlaps()
+
+    def _note_overlaps(self) -> None:
+        """Track the largest overlap / smaller radius of the listed contacts (stats)."""
+        nb, st = self._nb, self.state
+        worst = 0.0
+        if any(m.normal == "none" for m in self._km.models):
+            return              # particles without a normal law may pass through each other
+        if nb["p1"].size:
+            r1, r2 = st.radius[nb["p1"]], st.radius[nb["p2"]]
+            worst = float(np.max((r1 + r2 - self._pair_vectors()[1]) / np.minimum(r1, r2)))
+        if nb["wp"].size:
+            worst = max(worst, float(np.max(1.0 - self._wall_distances() / st.radius[nb["wp"]])))
+        self.stats.max_overlap_fraction = max(self.stats.max_overlap_fraction, worst)
 
     # ------------------------------------------------------------------ stepping
     def _args(self):
@@ -585,6 +681,9 @@ class Simulation:
             raise ValueError(f"steps must be an integer >= 0, got {steps}")
         steps = int(steps)
         self._prepare()
+        self.state.check("at the start of the run")
+        if not self._dt_checked:        # a dt set after the first run is checked like the first
+            self._check_dt(self._dt)
         cbs = list(callbacks)
         for cb in cbs:
             if hasattr(cb, "start"):
@@ -614,7 +713,15 @@ class Simulation:
 
     def _update_stats(self) -> None:
         self._fold_contact_time()
+        self._note_overlaps()
         s = self.stats
+        if s.max_overlap_fraction > OVERLAP_WARN_FRACTION and not any(
+                w.startswith("contact overlaps reach") for w in s.warnings):
+            msg = (f"contact overlaps reach {s.max_overlap_fraction:.3g} of the smaller radius "
+                   f"(> {OVERLAP_WARN_FRACTION}): the material is too soft for its load or impact "
+                   f"speed, Hertz theory no longer applies; raise E or lower the speeds")
+            s.warnings.append(msg)
+            warnings.warn(msg, RuntimeWarning, stacklevel=3)
         s.steps_per_contact = s.min_contact_time / self._dt
         if s.steps_per_contact < MIN_STEPS_PER_CONTACT:
             msg = (f"dt = {self._dt:.3g} s resolves the shortest contact ({s.min_contact_time:.3g} s)"
@@ -706,7 +813,7 @@ class Simulation:
                 "has_drag": self._has_drag,
                 "stats": {k: getattr(self.stats, k) for k in
                           ("steps", "time", "rebuilds", "min_contact_time", "steps_per_contact",
-                           "warnings")},
+                           "max_overlap_fraction", "warnings")},
                 "hist_names": list(self._km.history_names), "format": 1,
                 "time_base": [self._t_base, self._steps_base]}
         arrays["meta"] = np.array(json.dumps(meta))
@@ -749,6 +856,7 @@ class Simulation:
             sim._wall_point = np.ascontiguousarray(z["wall_point"])
             sim._wall_travel = np.ascontiguousarray(z["wall_travel"])
             sim._disp2 = np.empty(st.n)
+        sim._pid_checked = sim._next_pid
         sim._prepared = True
         return sim
 

@@ -1,5 +1,7 @@
-"""Structure-of-arrays particle state (float64, SI)."""
+"""Structure-of-arrays particle state (float64, SI), its finiteness check and memory estimate."""
 from __future__ import annotations
+
+import math
 
 import numpy as np
 
@@ -9,6 +11,41 @@ FIELDS = {"x": (3,), "v": (3,), "omega": (3,), "force": (3,), "torque": (3,),
           "radius": (), "mass": (), "inertia": (), "drag_beta": (),
           "material": (), "pid": ()}
 INT_FIELDS = {"material": np.int32, "pid": np.int64}
+# the inputs of a step: a NaN/inf in any of them spreads to every neighbour within a few steps
+CHECKED_FIELDS = ("x", "v", "omega", "external_force", "u_fluid", "drag_beta", "radius", "mass",
+                  "inertia")
+# peak memory per particle of the first neighbour build (state + lists + history + the
+# build's temporaries), measured: 1.1 kB at 1e6 particles in a dense bed
+PEAK_BYTES_PER_PARTICLE = 1100
+
+
+class StateError(ValueError):
+    """A particle state that cannot be advanced (NaN/inf, non-positive mass); names the
+    particle (persistent id) and the field."""
+
+
+def available_memory() -> float | None:
+    """MemAvailable of /proc/meminfo [bytes], None where it cannot be read."""
+    try:
+        with open("/proc/meminfo") as f:
+            for line in f:
+                if line.startswith("MemAvailable:"):
+                    return float(line.split()[1]) * 1024.0
+    except OSError:
+        return None
+    return None
+
+
+def check_memory(n: int, what: str = "the simulation", available=None) -> float:
+    """Estimated peak bytes for ``n`` particles; MemoryError when it exceeds MemAvailable."""
+    need = float(n) * PEAK_BYTES_PER_PARTICLE
+    avail = available_memory() if available is None else float(available)
+    if avail is not None and need > avail:
+        raise MemoryError(f"{what}: {n} particles need about {need / 1e9:.3g} GB at the first "
+                          f"neighbour build ({PEAK_BYTES_PER_PARTICLE} bytes per particle, measured), "
+                          f"but only {avail / 1e9:.3g} GB are available (MemAvailable of /proc/meminfo); "
+                          f"use fewer particles or a larger machine")
+    return need
 
 
 class State:
@@ -52,6 +89,26 @@ class State:
     def sorted_by_pid(self) -> np.ndarray:
         """Permutation of rows that sorts them by persistent id."""
         return np.argsort(self.pid, kind="stable")
+
+    def check(self, when: str = "") -> None:
+        """StateError naming the first particle whose step inputs are not finite, or whose
+        radius, mass or inertia is not > 0. A sum over each array is the fast path: NaN and
+        inf propagate into it, so the per-particle search runs only when something is wrong."""
+        for name in CHECKED_FIELDS:
+            a = getattr(self, name)
+            if a.size == 0 or math.isfinite(float(np.sum(a))):
+                continue
+            bad = ~np.isfinite(a.reshape(a.shape[0], -1)).all(axis=1)
+            if bad.any():
+                k = int(np.argmax(bad))
+                raise StateError(f"particle {int(self.pid[k])}: {name} = {a[k].tolist()} is not finite"
+                                 f"{' ' + when if when else ''}; the state cannot be advanced")
+        for name in ("radius", "mass", "inertia"):
+            a = getattr(self, name)
+            if a.size and not float(a.min()) > 0.0:
+                k = int(np.argmin(a))
+                raise StateError(f"particle {int(self.pid[k])}: {name} = {float(a[k])} must be > 0"
+                                 f"{' ' + when if when else ''}")
 
     def arrays(self) -> dict:
         return {name: getattr(self, name) for name in FIELDS}

@@ -1,13 +1,14 @@
 """The settings of a fluidised-bed run: foam_cases/fluidisedBed/bed.json, one variant of it
-(``full``, ``small``, ``quick``) merged over the shared entries, checked before any work."""
+(``full``, ``small``, ``quick``) merged over the shared entries, checked before any work:
+the file, each variant and each override entry by entry (coupler/settings_schema.py: unknown
+keys, types, ranges), then the merged variant for completeness and consistency."""
 from __future__ import annotations
 
 import copy
-import json
-import math
 from dataclasses import dataclass
 from pathlib import Path
 
+from ..settings_schema import check_bed, check_bed_part, load_json
 from .case import TEMPLATE
 from .theory import BedProperties
 
@@ -22,15 +23,6 @@ def _merge(base: dict, over: dict) -> dict:
         else:
             out[key] = copy.deepcopy(value)
     return out
-
-
-def _positive(d: dict, key: str, where: str) -> float:
-    if key not in d:
-        raise ValueError(f"bed.json: '{where}.{key}' is missing")
-    value = d[key]
-    if not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
-        raise ValueError(f"bed.json: '{where}.{key}' must be a finite number > 0, got {value!r}")
-    return float(value)
 
 
 @dataclass(frozen=True)
@@ -75,48 +67,31 @@ def load_settings(variant: str = "small", path=None, overrides: dict | None = No
     if variant not in VARIANTS:
         raise ValueError(f"variant must be one of {VARIANTS}, got {variant!r}")
     path = Path(path) if path is not None else TEMPLATE / "bed.json"
-    base = json.loads(path.read_text())
+    file = str(path)
+    base = check_bed_part(load_json(path, "bed settings file"), file, with_variants=True)
     variants = base.pop("variants", {})
     if variant not in variants:
         raise ValueError(f"{path}: no variant {variant!r} (has {sorted(variants)})")
-    raw = _merge(_merge(base, variants[variant]), overrides or {})
-    column = tuple(float(v) for v in raw.get("column", ()))
-    cells = tuple(raw.get("cells", ()))
-    if len(column) != 3 or any(not (math.isfinite(v) and v > 0) for v in column):
-        raise ValueError(f"bed.json: 'column' must be three lengths > 0 [m], got {raw.get('column')!r}")
-    if len(cells) != 3 or any(not isinstance(n, int) or n < 1 for n in cells):
-        raise ValueError(f"bed.json: 'cells' must be three integers >= 1, got {raw.get('cells')!r}")
-    n = raw.get("n_particles")
-    if not isinstance(n, int) or n < 1:
-        raise ValueError(f"bed.json: 'n_particles' must be an integer >= 1, got {n!r}")
+    over = check_bed_part(overrides or {}, "--override (entries of bed.json)")
+    raw = check_bed(_merge(_merge(base, variants[variant]), over),
+                    f"{file} (variant {variant}{' with overrides' if over else ''})")
+    where = f"{file} (variant {variant})"
+    column, cells, n = tuple(raw["column"]), tuple(raw["cells"]), raw["n_particles"]
+    if any(v <= 0 for v in column):
+        raise ValueError(f"{where}: column = {list(column)}: must be three lengths > 0 [m]")
     part, gas = raw["particles"], raw["gas"]
-    props = BedProperties(d=_positive(part, "diameter", "particles"),
-                          rho_p=_positive(part, "density", "particles"),
-                          rho_f=_positive(gas, "density", "gas"),
-                          mu=_positive(gas, "viscosity", "gas"))
-    for key in ("E", "friction", "restitution"):
-        _positive(part, key, "particles")
-    if not 0 < part["restitution"] <= 1:
-        raise ValueError(f"bed.json: 'particles.restitution' must lie in (0, 1], got {part['restitution']!r}")
-    _positive(raw["stiffness"], "E_run", "stiffness")
-    if raw["stiffness"].get("E_pack") is not None:
-        _positive(raw["stiffness"], "E_pack", "stiffness")
-    coupling = raw["coupling"]
-    if coupling.get("formulation") not in ("PGF", "FDB"):
-        raise ValueError(f"bed.json: 'coupling.formulation' must be PGF or FDB, got {coupling.get('formulation')!r}")
-    if not isinstance(coupling.get("coupling_interval"), int) or coupling["coupling_interval"] < 1:
-        raise ValueError("bed.json: 'coupling.coupling_interval' must be an integer >= 1")
-    proto = raw["protocol"]
-    for key in ("hold_fixed", "hold_fluid", "sample_interval"):
-        _positive(proto, key, "protocol")
-    if not 0 < proto.get("bubble_threshold", 0) < 1:
-        raise ValueError("bed.json: 'protocol.bubble_threshold' must lie in (0, 1)")
+    props = BedProperties(d=part["diameter"], rho_p=part["density"], rho_f=gas["density"],
+                          mu=gas["viscosity"])
     nd = raw.get("distributor_cells", 1)
-    if not isinstance(nd, int) or not 0 <= nd < cells[2] - 1:
-        raise ValueError(f"bed.json: 'distributor_cells' must be an integer in [0, {cells[2] - 1}), got {nd!r}")
+    if not 0 <= nd < cells[2] - 1:
+        raise ValueError(f"{where}: distributor_cells = {nd}: must be an integer in [0, {cells[2] - 1})")
+    pk = raw["packing"]
+    if not pk.get("quench_time", 0.0) < pk["settle_time"]:
+        raise ValueError(f"{where}: packing.quench_time = {pk['quench_time']}: must be < packing.settle_time "
+                         f"= {pk['settle_time']} s")
     dx = column[0] / cells[0]
     if dx < 2.0 * props.d:
-        raise ValueError(f"bed.json: cells of {dx:.3g} m are under two particle diameters "
+        raise ValueError(f"{where}: cells of {dx:.3g} m are under two particle diameters "
                          f"({2 * props.d:.3g} m): the void fraction would not be meaningful")
     return BedSettings(variant=variant, column=column, cells=tuple(int(c) for c in cells),
                        n_particles=int(n), props=props, raw=raw)
