@@ -10,6 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..pressure import column_weight, frictional_pressure_drop
 from . import analysis, plots
 from . import theory as th
 from .case import cell_geometry, mid_plane_slice
@@ -19,7 +20,7 @@ def read_pressure_log(path, rho_f: float, g: float, height: float):
     """The solver's ``postProcessing/pressureDrop.dat`` -> (t [s], frictional dP [Pa]).
 
     The solver logs the physical inlet-outlet difference, which holds the gas column's
-    weight rho_f g L_z; that is taken off so a gas-only column reads zero.
+    weight rho_f g L_z; that is taken off (coupler.pressure) so a gas-only column reads zero.
     """
     path = Path(path)
     if not path.is_file():
@@ -32,7 +33,7 @@ def read_pressure_log(path, rho_f: float, g: float, height: float):
     t = data[:, 0]
     later_min = np.r_[np.minimum.accumulate(t[::-1])[::-1][1:], np.inf]
     keep = t < later_min
-    return t[keep], data[keep, 3] - rho_f * g * height
+    return t[keep], frictional_pressure_drop(data[keep, 3], column_weight(rho_f, g, height))
 
 
 def _window_mean(t, values, t_start, t_end, fraction):

@@ -24,6 +24,7 @@ from pathlib import Path
 import numpy as np
 
 from . import packing, post
+from ..pressure import column_weight, frictional_pressure_drop
 from . import theory as th
 from .case import prepare_case, run_blockmesh
 from .records import ParticleSeries
@@ -125,7 +126,7 @@ def run_bed(settings, out_dir, bridge: str | None = None, log=print, render: boo
         series = ParticleSeries(case_dir / "particles", every=1, t0=0.0)
         br = make_bridge(bridge, case_dir, 1, dt_f, timeout)
         t_dp, dp, rec_t, rec_h, rec_eps = [], [], [], [], []
-        hydro = props.rho_f * props.g * settings.column[2]  # the gas column's weight [Pa]
+        hydro = column_weight(props.rho_f, props.g, settings.column[2])  # the gas column's weight [Pa]
         wall_c0 = time.perf_counter()
         steps0 = sim.stats.steps
         try:
@@ -176,7 +177,7 @@ def run_bed(settings, out_dir, bridge: str | None = None, log=print, render: boo
     _write_json(out / "run.json", {"variant": settings.variant, "settings": settings.raw,
                                    "u_ref": u_ref, "packing": pack, "cost": cost, "complete": True})
     t_dp = np.asarray(t_dp)
-    dp = np.asarray(dp) - hydro
+    dp = frictional_pressure_drop(dp, hydro)
     if not analyse:
         return {"packing": pack, "cost": cost, "series": {"t": t_dp, "dP": dp}, "case_dir": str(case_dir)}
     return analyse_run(out, settings, sched, pack, cost, t_dp, dp, rec_t, rec_h, np.asarray(rec_eps),
@@ -234,7 +235,7 @@ def post_only(out, render=True, log=print) -> dict:
     sched = make_schedule(settings, meta["u_ref"])
     with np.load(out / "records.npz") as z:
         t_dp, dp, rec_t, rec_h, rec_eps, hydro = (z[k] for k in ("t_dp", "dp", "rec_t", "rec_h", "rec_eps", "hydro"))
-    return analyse_run(out, settings, sched, meta["packing"], meta["cost"], t_dp, dp - float(hydro),
+    return analyse_run(out, settings, sched, meta["packing"], meta["cost"], t_dp, frictional_pressure_drop(dp, float(hydro)),
                        list(rec_t), list(rec_h), rec_eps, render=render, log=log)
 
 
