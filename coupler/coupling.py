@@ -370,7 +370,8 @@ class CoupledRun:
         for k in range(n_steps):
             self.advance()
             done = k + 1
-            if write_every and (self.step - 1) % write_every == 0 and self.on_write is not None:
+            # the solver's write grid counts steps from t = 0, also after a restart
+            if write_every and round(self.time / self.s.fluid_dt) % write_every == 0 and self.on_write is not None:
                 self.on_write(self)
             now = time.perf_counter()
             if self.s.progress_every and (now - last >= self.s.progress_every or done == n_steps):

@@ -76,14 +76,46 @@ def check_particle_fields(fields: dict, n_cells: int) -> dict:
     return out
 
 
+def fatal_block(lines: list[str]) -> tuple[int, int] | None:
+    """(first, end) line indices of the last OpenFOAM FatalError block in ``lines``: from its
+    ``--> FOAM FATAL`` line to ``FOAM exiting``/``FOAM aborting`` (at most 40 lines), or None."""
+    start = None
+    for i in range(len(lines) - 1, -1, -1):
+        if "FOAM FATAL" in lines[i]:
+            start = i
+            break
+    if start is None:
+        return None
+    end = min(len(lines), start + 40)
+    for j in range(start, end):
+        if "FOAM exiting" in lines[j] or "FOAM aborting" in lines[j]:
+            end = j + 1
+            break
+    return start, end
+
+
 def log_tail(paths, n_lines: int = 25) -> str:
-    """The last lines of the partner's log file(s), for error messages."""
+    """The last lines of the partner's log file(s), for error messages. The last FatalError
+    block is always shown whole, also when more than ``n_lines`` lines follow it (an MPI
+    abort message, the other ranks' output) or the tail would cut it in half."""
     parts = []
     for p in paths:
         p = Path(p)
-        if p.is_file():
-            lines = p.read_text(errors="replace").splitlines()[-n_lines:]
-            parts.append(f"--- {p.name} (last {len(lines)} lines) ---\n" + "\n".join(lines))
+        if not p.is_file():
+            continue
+        lines = p.read_text(errors="replace").splitlines()
+        first = max(0, len(lines) - n_lines)
+        block = fatal_block(lines)
+        if block is not None and block[0] < first:
+            a, b = block
+            head = lines[a:b]
+            rest = lines[max(first, b):]
+            skipped = max(first, b) - b
+            text = "\n".join(head + ([f"[... {skipped} lines ...]"] if skipped else []) + rest)
+            parts.append(f"--- {p.name} (its FatalError and the last {len(rest)} lines) ---\n{text}")
+        else:
+            tail = lines[first:]
+            parts.append(f"--- {p.name} (last {len(tail)} lines) ---\n" + "\n".join(tail))
     return "\n".join(parts) if parts else "(no solver log)"
 
 

@@ -48,6 +48,9 @@ class FileBridge(SolverBridge):
     def log_tail(self) -> str:
         return log_tail([self.log])
 
+    def _log_paths(self):
+        return [self.log]
+
     def _alive(self):
         if self.proc is not None and self.proc.poll() is not None:
             return f"the solver exited with code {self.proc.returncode}"
@@ -67,6 +70,8 @@ class FileBridge(SolverBridge):
                 self.proc.wait(5)
             except subprocess.TimeoutExpired:
                 pass
+        self._kill_tracked()  # the ranks under mpirun (they also die with mpirun)
+        self._end()
 
     def _write(self, name: str, header: np.ndarray, body: list[np.ndarray]) -> None:
         tmp = self.dir / (name + ".tmp")
@@ -81,16 +86,22 @@ class FileBridge(SolverBridge):
         if self._started:
             raise BridgeError("start() called twice")
         exe = solver_path() if self._solver is None else Path(self._solver)
-        if self.dir.exists():
-            shutil.rmtree(self.dir)
-        self.dir.mkdir(parents=True)
-        cmd = [str(exe), "-case", str(self.case), "-bridge", "file"] + self._solver_args()
-        if self.nprocs_requested > 1:
-            cmd = ["mpirun", "-np", str(self.nprocs_requested), "--oversubscribe"] + cmd + ["-parallel"]
-        with open(self.log, "w") as fh:
-            self.proc = subprocess.Popen(cmd, stdout=fh, stderr=subprocess.STDOUT, env=foam_env(),
-                                         cwd=self.case, stdin=subprocess.DEVNULL)
+        self._begin()
+        try:
+            if self.dir.exists():
+                shutil.rmtree(self.dir)
+            self.dir.mkdir(parents=True)
+            cmd = [str(exe), "-case", str(self.case), "-bridge", "file"] + self._solver_args()
+            if self.nprocs_requested > 1:
+                cmd = ["mpirun", "-np", str(self.nprocs_requested), "--oversubscribe"] + cmd + ["-parallel"]
+            with open(self.log, "w") as fh:
+                self.proc = subprocess.Popen(cmd, stdout=fh, stderr=subprocess.STDOUT, env=foam_env(),
+                                             cwd=self.case, stdin=subprocess.DEVNULL)
+        except BaseException:
+            self._end()
+            raise
         self._started = True
+        self._track([self.proc.pid])
         hellos = []
         for r in range(self.nprocs_requested):
             path = self.dir / f"hello.{r}"
@@ -100,6 +111,7 @@ class FileBridge(SolverBridge):
             ints = np.frombuffer(raw, "<i8", count=HELLO_INTS + n_local)
             reals = np.frombuffer(raw, "<f8", offset=8 * (HELLO_INTS + n_local), count=2)
             hellos.append(parse_hello(ints, reals))
+            self._track([hellos[-1]["pid"]])
         self._adopt_hellos(hellos)
 
     def _exchange(self, step: int, fields: dict) -> dict:
@@ -133,6 +145,7 @@ class FileBridge(SolverBridge):
 
     def _close(self) -> None:
         if self.proc is None or self.proc.poll() is not None:
+            self._end()
             return
         self._write(f"in.{self._next_step}", np.array([MAGIC, self.run_id, self._next_step, self.n_cells, 1]), [])
         try:
@@ -140,6 +153,8 @@ class FileBridge(SolverBridge):
         except subprocess.TimeoutExpired:
             self._kill()
             raise BridgeError(f"the solver did not stop within {self.timeout} s\n{self.log_tail()}")
+        finally:
+            self._end()
         if self.proc.returncode != 0:
             raise BridgeError(f"the solver exited with code {self.proc.returncode}\n{self.log_tail()}")
 

@@ -14,12 +14,14 @@ from __future__ import annotations
 
 import os
 import shlex
+import subprocess
 from pathlib import Path
 
 import numpy as np
 
 from ._wait import Poller
 from .base import BridgeError, log_has_fatal, log_tail
+from .lock import pid_alive
 from .solver import SolverBridge, parse_hello, unpack_fluid
 from .foamcase import foam_env, solver_path
 
@@ -27,19 +29,24 @@ TAG_HELLO_I, TAG_HELLO_R, TAG_IN, TAG_OUT = 101, 102, 103, 104
 IN_LEAD, OUT_LEAD = 3, 6  # leading float64 entries of a particle / fluid message
 
 
-def _pid_alive(pid: int) -> bool:
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except PermissionError:
-        return True
-    # a zombie has exited
-    try:
-        with open(f"/proc/{pid}/stat") as fh:
-            return fh.read().split(")")[-1].split()[0] != "Z"
-    except OSError:
-        return False
+_RUNS: dict[tuple, str | None] = {}
+
+
+def _check_runs(exe: Path) -> None:
+    """The solver binary starts at all (libraries found, ``-help`` exits 0): a process that
+    dies before MPI_Init would leave MPI_Comm_spawn waiting forever. Checked once per binary."""
+    st = exe.stat()
+    key = (str(exe), st.st_mtime_ns, st.st_size)
+    if key not in _RUNS:
+        try:
+            res = subprocess.run([str(exe), "-help"], capture_output=True, text=True, env=foam_env(),
+                                 timeout=60, stdin=subprocess.DEVNULL)
+            _RUNS[key] = None if res.returncode == 0 else \
+                f"exit code {res.returncode}:\n{(res.stdout + res.stderr)[-2000:]}"
+        except (OSError, subprocess.TimeoutExpired) as exc:
+            _RUNS[key] = str(exc)
+    if _RUNS[key] is not None:
+        raise BridgeError(f"the solver {exe} does not start ('{exe.name} -help' failed): {_RUNS[key]}")
 
 
 class MPIBridge(SolverBridge):
@@ -55,27 +62,31 @@ class MPIBridge(SolverBridge):
         super().__init__(case, nprocs=nprocs, dt=dt, timeout=timeout, solver=solver,
                          check_fields=check_fields)
         self.comm = None
-        self._pids: list[int] = []
         self.logs = [self.case / f"log.demfoamSolver.mpi.{r}" for r in range(self.nprocs_requested)]
+        # written by the launch script before it execs the solver: the pids are known from the
+        # moment MPI_Comm_spawn returns, before any hello
+        self._pidfiles = [self.case / f".demfoamSolver.mpi.{r}.pid" for r in range(self.nprocs_requested)]
 
     def log_tail(self) -> str:
         return log_tail(self.logs)
 
+    def _log_paths(self):
+        return self.logs
+
     def _alive(self):
         for pid in self._pids:
-            if not _pid_alive(pid):
+            if not pid_alive(pid):
                 return f"solver process {pid} has exited"
         if log_has_fatal(self.logs):
             return "the solver stopped with a FatalError"
         return None
 
     def _kill(self):
-        for pid in self._pids:
-            try:
-                os.kill(pid, 9)
-            except OSError:
-                pass
+        self._kill_tracked()
         self.comm = None  # never disconnect from a dead partner: it would block
+        self._end()
+        for f in self._pidfiles:
+            f.unlink(missing_ok=True)
 
     def _wait_all(self, reqs, what):
         from mpi4py import MPI
@@ -88,15 +99,20 @@ class MPIBridge(SolverBridge):
         if self._started:
             raise BridgeError("start() called twice")
         exe = solver_path() if self._solver is None else Path(self._solver)
-        for log in self.logs:
-            log.unlink(missing_ok=True)
+        _check_runs(exe)
+        self._begin()
+        for f in self.logs + self._pidfiles:
+            f.unlink(missing_ok=True)
         env = foam_env()
         exports = " ".join(f"{k}={shlex.quote(env[k])}" for k in
                            ("WM_PROJECT_DIR", "WM_PROJECT", "WM_PROJECT_VERSION",
                             "OMPI_MCA_mpi_yield_when_idle"))
         par = " -parallel" if self.nprocs_requested > 1 else ""
-        log = shlex.quote(str(self.case / "log.demfoamSolver.mpi.")) + '"${OMPI_COMM_WORLD_RANK:-0}"'
-        script = (f"export {exports}; cd {shlex.quote(str(self.case))} && exec {shlex.quote(str(exe))} "
+        rank = '"${OMPI_COMM_WORLD_RANK:-0}"'
+        log = shlex.quote(str(self.case / "log.demfoamSolver.mpi.")) + rank
+        pidfile = shlex.quote(str(self.case / ".demfoamSolver.mpi.")) + rank + ".pid"
+        script = (f"export {exports}; cd {shlex.quote(str(self.case))} && echo $$ > {pidfile}.tmp && "
+                  f"mv {pidfile}.tmp {pidfile} && exec {shlex.quote(str(exe))} "
                   f"-case {shlex.quote(str(self.case))} -bridge mpi{par} "
                   f"{' '.join(self._solver_args())} > {log} 2>&1")
         info = MPI.Info.Create()
@@ -105,10 +121,19 @@ class MPIBridge(SolverBridge):
             self.comm = MPI.COMM_SELF.Spawn("/bin/sh", args=["-c", script], maxprocs=self.nprocs_requested,
                                             info=info)
         except MPI.Exception as exc:
+            self._end()
             raise BridgeError(f"MPI_Comm_spawn of the solver failed: {exc}") from exc
+        except BaseException:
+            self._end()
+            raise
         finally:
             info.Free()
         self._started = True
+        for r, f in enumerate(self._pidfiles):
+            try:
+                self._track([int(f.read_text())])
+            except (OSError, ValueError):
+                self._fail(f"solver rank {r} did not write its pid file {f}")
         hellos = []
         status = MPI.Status()
         for r in range(self.nprocs_requested):
@@ -121,7 +146,7 @@ class MPIBridge(SolverBridge):
             req = self.comm.Irecv([reals, MPI.DOUBLE], source=r, tag=TAG_HELLO_R)
             self._wait_all([req], f"hello from solver rank {r}")
             hellos.append(parse_hello(ints, reals))
-            self._pids.append(hellos[-1]["pid"])
+            self._track([hellos[-1]["pid"]])
         self._adopt_hellos(hellos)
         self._inbufs = [np.empty(IN_LEAD + 8 * c.size) for c in self._cells]
         self._outbufs = [np.empty(OUT_LEAD + 10 * c.size) for c in self._cells]
@@ -159,6 +184,7 @@ class MPIBridge(SolverBridge):
     def _close(self) -> None:
         from mpi4py import MPI
         if self.comm is None:
+            self._end()
             return
         if self._alive():
             self._fail("the solver died before close()")
@@ -169,8 +195,11 @@ class MPIBridge(SolverBridge):
         comm, self.comm = self.comm, None
         comm.Disconnect()
         poller = Poller(self.timeout, lambda: None, "solver exit", self._fail)
-        while any(_pid_alive(p) for p in self._pids):
+        while any(pid_alive(p) for p in self._pids):
             poller.wait()
+        self._end()
+        for f in self._pidfiles:
+            f.unlink(missing_ok=True)
 
     def _abort(self) -> None:
         super()._abort()

@@ -1,14 +1,24 @@
 """What the file and MPI bridges to demfoamSolver share: the layout of the solver's hello and
 fluid messages (the same numbers in a file or an MPI buffer) and ``SolverBridge``, the
-launch settings, failure reporting and handshake check of a bridge that starts the solver."""
+launch settings, failure reporting and handshake check of a bridge that starts the solver.
+
+Around every launch (``_begin`` ... ``_end``): the case is checked (casecheck.py), the case
+lock is taken (lock.py) and, in the main thread, SIGTERM raises KeyboardInterrupt, so that
+``kill <pid>`` of the Python side aborts the run the way Ctrl-C does (the solver is stopped).
+"""
 from __future__ import annotations
 
 import os
+import signal
+import threading
+import time
 from pathlib import Path
 
 import numpy as np
 
-from .base import Bridge, BridgeError
+from .base import Bridge, BridgeError, log_has_fatal
+from .casecheck import check_case
+from .lock import CaseLock, pid_alive, process_start
 
 MAGIC = 0x31424644  # "DFB1"
 HELLO_INTS = 8
@@ -51,6 +61,32 @@ def unpack_fluid(body: np.ndarray, m: int) -> dict:
             "gradp": body[4 * m:7 * m].reshape(m, 3), "divTau": body[7 * m:10 * m].reshape(m, 3)}
 
 
+_SIGTERM = {"holders": 0, "saved": None}
+
+
+def _sigterm_interrupts(signum, frame):
+    raise KeyboardInterrupt("SIGTERM")
+
+
+def _hold_sigterm() -> bool:
+    """While a solver runs, SIGTERM raises KeyboardInterrupt (only from the main thread, and
+    only where nobody else has set a handler)."""
+    if threading.current_thread() is not threading.main_thread():
+        return False
+    if _SIGTERM["holders"] == 0:
+        if signal.getsignal(signal.SIGTERM) is not signal.SIG_DFL:
+            return False
+        _SIGTERM["saved"] = signal.signal(signal.SIGTERM, _sigterm_interrupts)
+    _SIGTERM["holders"] += 1
+    return True
+
+
+def _release_sigterm() -> None:
+    _SIGTERM["holders"] -= 1
+    if _SIGTERM["holders"] == 0 and threading.current_thread() is threading.main_thread():
+        signal.signal(signal.SIGTERM, _SIGTERM["saved"])
+
+
 class SolverBridge(Bridge):
     """Base of the bridges that launch ``demfoamSolver`` on ``case`` (``nprocs`` ranks) and
     wait at most ``timeout`` [s] for any one answer. Subclasses define ``log_tail()`` and
@@ -69,6 +105,62 @@ class SolverBridge(Bridge):
         self._solver = solver
         #: this run's id: passed to the solver, carried by every message both ways
         self.run_id = new_run_id()
+        self._pids: list[int] = []
+        self._starts: dict[int, int | None] = {}
+        self._lock = None
+        self._sigterm = False
+
+    # -- around a launch -----------------------------------------------------------
+    def _begin(self) -> None:
+        """Check the case, take its lock, let SIGTERM abort; raises before anything runs."""
+        check_case(self.case, self.nprocs_requested)
+        lock = CaseLock(self.case, self.run_id)
+        lock.acquire()
+        self._lock = lock
+        self._sigterm = _hold_sigterm()
+
+    def _track(self, pids) -> None:
+        """Solver processes to watch, to kill on abort and to record in the lock."""
+        new = [int(p) for p in pids if int(p) not in self._pids]
+        self._pids += new
+        for pid in new:
+            self._starts[pid] = process_start(pid)
+        if self._lock is not None and new:
+            self._lock.add_solvers(new)
+
+    def _kill_tracked(self) -> None:
+        """SIGKILL every tracked solver process that still runs (a reused pid is left alone)."""
+        for pid in self._pids:
+            start = self._starts.get(pid)
+            if start is not None and process_start(pid) == start:
+                try:
+                    os.kill(pid, 9)
+                except OSError:
+                    pass
+
+    def _end(self) -> None:
+        """Release what _begin took (idempotent)."""
+        if self._lock is not None:
+            self._lock.release()
+            self._lock = None
+        if self._sigterm:
+            self._sigterm = False
+            _release_sigterm()
+
+    def _log_paths(self) -> list[Path]:
+        return []
+
+    def _settle(self, limit: float = 1.0) -> None:
+        """A solver that is stopping on its own (a FatalError, an exit) gets up to ``limit`` s
+        to finish, so that its log is complete before it is read (and nothing is killed
+        half-way through writing it)."""
+        if not self._pids:
+            return
+        if not (log_has_fatal(self._log_paths()) or not all(pid_alive(p) for p in self._pids)):
+            return
+        t0 = time.monotonic()
+        while any(pid_alive(p) for p in self._pids) and time.monotonic() - t0 < limit:
+            time.sleep(0.01)
 
     def _solver_args(self) -> list[str]:
         """The run id and this process's pid for the solver (bridgeStartup.H)."""
@@ -80,6 +172,7 @@ class SolverBridge(Bridge):
                        f"is using {self.case} (or the message is stale)")
 
     def _fail(self, msg: str):
+        self._settle()
         self._kill()
         raise BridgeError(f"{msg}\n{self.log_tail()}")
 
