@@ -140,17 +140,133 @@ def time_dirs(case) -> list[float]:
     return sorted(out)
 
 
-def latest_restart(case):
-    """(time [s], path) of the latest time both the fluid and the DEM wrote, or None."""
+#: what a bit-exact restart reads back from a fluid time folder (createFields.H)
+RESTART_FIELDS = ("U", "p_rgh", "phi", "gradp_rgh")
+#: written by the solver once every field of a time folder is on disk
+COMPLETE_MARKER = Path("uniform") / "demfoamComplete"
+
+
+def _fluid_roots(case: Path) -> list[Path]:
+    procs = sorted(case.glob("processor[0-9]*"), key=lambda p: int(p.name[9:]))
+    return procs if procs else [case]
+
+
+def _time_folder(root: Path, t: float) -> Path | None:
+    for p in root.iterdir():
+        if p.is_dir() and re.fullmatch(r"[0-9.eE+-]+", p.name):
+            try:
+                if abs(float(p.name) - t) <= 1e-9 * max(t, 1e-30):
+                    return p
+            except ValueError:
+                pass
+    return None
+
+
+def _mesh_sizes(root: Path) -> dict:
+    """nCells and nInternalFaces from the mesh's owner header (empty if not stated)."""
+    owner = root / "constant" / "polyMesh" / "owner"
+    try:
+        with open(owner, "rb") as fh:
+            head = fh.read(2000).decode("latin-1")
+    except OSError:
+        return {}
+    return {k: int(v) for k, v in re.findall(r"(nCells|nInternalFaces):\s*(\d+)", head)}
+
+
+def fluid_time_problem(case, t: float) -> str | None:
+    """Why the fluid state at ``t`` [s] cannot be restarted from (None when it can): a folder
+    without the solver's completion marker, or a restart field missing, cut short or of the
+    wrong size, in the case or any processor folder."""
+    import foamlib
+
+    for root in _fluid_roots(Path(case)):
+        d = _time_folder(root, t)
+        if d is None:
+            return f"{root.name}/{t:.10g} does not exist"
+        if not (d / COMPLETE_MARKER).is_file():
+            return f"{d} is incomplete: no {COMPLETE_MARKER} (the solver stopped while writing it)"
+        sizes = _mesh_sizes(root)
+        for name in RESTART_FIELDS:
+            f = d / name
+            if not f.is_file():
+                return f"{f} is missing"
+            try:
+                field = foamlib.FoamFieldFile(f).internal_field
+            except Exception as exc:  # foamlib's decode errors, a truncated binary block
+                return f"{f} does not parse ({type(exc).__name__}: {str(exc).splitlines()[0][:120]})"
+            n = sizes.get("nInternalFaces" if name == "phi" else "nCells")
+            if isinstance(field, np.ndarray) and field.ndim >= 1 and n is not None and len(field) != n:
+                return f"{f} holds {len(field)} values, the mesh has {n}"
+    return None
+
+
+def _dem_restart_problem(path: Path) -> str | None:
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            if "meta" not in z.files or "state_x" not in z.files:
+                return f"{path} lacks its state"
+            json.loads(str(z["meta"]))
+    except Exception as exc:
+        return f"{path} does not load ({type(exc).__name__}: {exc})"
+    return None
+
+
+def latest_restart(case, out=None):
+    """(time [s], path) of the latest time with a complete pair of DEM restart and fluid time
+    folder (fluid_time_problem), or None. Each later time that is skipped is named, with why,
+    on ``out``."""
     case = Path(case)
-    fluid = time_dirs(case)
-    best = None
+    found = []
     for p in (case / "dem").glob("restart_*.npz"):
-        t = float(p.stem.split("_", 1)[1])
-        if t > 0 and any(abs(t - f) <= 1e-9 * max(t, 1e-30) for f in fluid):
-            if best is None or t > best[0]:
-                best = (t, p)
-    return best
+        try:
+            t = float(p.stem.split("_", 1)[1])
+        except ValueError:
+            continue
+        if t > 0:
+            found.append((t, p))
+    for t, p in sorted(found, reverse=True):
+        problem = _dem_restart_problem(p) or fluid_time_problem(case, t)
+        if problem is None:
+            return t, p
+        if out is not None:
+            print(f"[run_case] cannot restart from t = {t:.10g} s: {problem}", file=out)
+    return None
+
+
+def discard_after(case, t0: float, out=None) -> None:
+    """Move the fluid time folders and DEM restarts later than ``t0`` [s] into
+    ``<case>/discarded/``: the restart recomputes them, and none of them may pair with the new
+    run's files."""
+    case = Path(case)
+    moved = []
+    for root in _fluid_roots(case):
+        for p in root.iterdir():
+            if p.is_dir() and re.fullmatch(r"[0-9.eE+-]+", p.name):
+                try:
+                    t = float(p.name)
+                except ValueError:
+                    continue
+                if t > t0 * (1 + 1e-9) + 1e-300:
+                    moved.append(p)
+    moved += [p for p in (case / "dem").glob("restart_*.npz") if _restart_time(p) > t0 * (1 + 1e-9)]
+    for p in moved:
+        dst = case / "discarded" / p.relative_to(case)
+        dst.parent.mkdir(parents=True, exist_ok=True)
+        if dst.is_dir():
+            import shutil
+
+            shutil.rmtree(dst)
+        os.replace(p, dst)
+    if moved and out is not None:
+        print(f"[run_case] moved {len(moved)} later output(s) to {case / 'discarded'} (recomputed by the "
+              "restart)", file=out)
+
+
+def _restart_time(p: Path) -> float:
+    try:
+        return float(p.stem.split("_", 1)[1])
+    except ValueError:
+        return -1.0
 
 
 class _Writer:
@@ -205,11 +321,12 @@ def run_case(case, *, bridge: str | None = None, nprocs: int | None = None, end_
     check_schedule(s, case)
     t0 = 0.0
     cd = case / "system" / "controlDict"
-    if restart and (found := latest_restart(case)) is not None:
+    if restart and (found := latest_restart(case, out=out)) is not None:
         import dem
 
         t0, path = found
         sim = dem.Simulation.load_restart(path)
+        discard_after(case, t0, out=out)
         set_entry(cd, "startFrom", "startTime")
         set_entry(cd, "startTime", f"{t0:.10g}")
         print(f"[run_case] restarting from t = {t0} s ({path.name})", file=out)
@@ -239,6 +356,8 @@ def run_case(case, *, bridge: str | None = None, nprocs: int | None = None, end_
         if t0 == 0.0:
             writer(run)
         run.run(n_steps, write_every=write_every)
+        if write_every and round(run.time / s.fluid_dt) % write_every != 0:
+            writer(run)  # end_time off the write grid: the solver writes its last state on close too
         br.close()
     except BaseException:
         br._abort()
@@ -298,12 +417,18 @@ def main(argv=None) -> int:
     ap.add_argument("--timeout", type=float, default=60.0, help="[s] bridge timeout")
     ap.add_argument("--no-post", action="store_true", help="skip foamToVTK and the plots")
     a = ap.parse_args(argv)
-    summary = run_case(a.case, bridge=a.bridge, nprocs=a.nprocs, end_time=a.end_time, restart=a.restart,
-                       timeout=a.timeout)
+    try:
+        summary = run_case(a.case, bridge=a.bridge, nprocs=a.nprocs, end_time=a.end_time, restart=a.restart,
+                           timeout=a.timeout)
+    except KeyboardInterrupt as exc:  # Ctrl-C, or SIGTERM while the solver runs (coupler/bridges)
+        sig = "SIGTERM" if "SIGTERM" in str(exc) else "interrupt"
+        print(f"[run_case] stopped by {sig}: the solver was stopped; continue with --restart", file=sys.stderr,
+              flush=True)
+        return 143 if sig == "SIGTERM" else 130
     if not a.no_post:
         summary["post"] = post_process(a.case, summary["nprocs"])
         (Path(a.case) / "coupling_summary.json").write_text(json.dumps(summary, indent=1))
-    print(json.dumps(summary))
+    print(json.dumps(summary), flush=True)
     return 0
 
 
