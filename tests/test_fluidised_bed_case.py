@@ -49,29 +49,61 @@ def test_cell_centres_are_openfoam_order(meshed):
     np.testing.assert_allclose(centres, ours, rtol=0, atol=1e-15)
 
 
+def _case_copy(meshed, dest):
+    """A copy of the meshed case: tests that write into it leave the fixture alone."""
+    shutil.copytree(meshed, dest, ignore=shutil.ignore_patterns("particles", "0.*", "*.png", "*.json"))
+    return dest
+
+
+def _evaluate_inlet(case, time_name, uz_internal=None):
+    """A time directory `time_name` with U as the solver writes it: 0/U with the inlet's
+    table evaluated at that time by OpenFOAM (postProcess), in the case's binary format."""
+    text = (case / "0" / "U").read_text()
+    cut = text.index("value", text.index("uniformValueCoeffs"))
+    text = text[:cut] + text[text.index(";", cut) + 1:]        # no value: OpenFOAM evaluates it
+    if uz_internal is not None:
+        rows = " ".join(f"(0 0 {float(v)!r})" for v in uz_internal)
+        text = text.replace("internalField   uniform (0 0 0);",
+                            f"internalField   nonuniform List<vector> {len(uz_internal)}({rows});")
+    (case / time_name).mkdir(exist_ok=True)
+    (case / time_name / "U").write_text(text)
+    proc = subprocess.run(["postProcess", "-case", str(case), "-time", time_name, "-fields", "(U)",
+                           "-func", "writeObjects(U)"], capture_output=True, text=True,
+                          env=fbcase.foam_environment(), timeout=120)
+    assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-2000:]
+    assert b"format      binary;" in (case / time_name / "U").read_bytes(), proc.stdout[-2000:]
+
+
 @needs_foam
-def test_inlet_table_reads_back_through_foam_dictionary(meshed, tmp_path):
+def test_inlet_table_is_what_openfoam_applies(meshed, tmp_path):
     s = Schedule([0.5, 2.0], [1.0], u_ref=2.5e-3, hold_fixed=0.01, hold_fluid=0.02, ramp=0.001)
-    shutil.copytree(meshed / "0", tmp_path / "0")
-    write_inlet_table(tmp_path, s)
-    proc = subprocess.run(["foamDictionary", str(tmp_path / "0" / "U"), "-entry",
-                           "boundaryField.inlet.uniformValue"], capture_output=True, text=True,
-                          env=fbcase.foam_environment(), timeout=60)
-    assert proc.returncode == 0, proc.stderr
-    numbers = [float(v) for v in proc.stdout.replace("(", " ").replace(")", " ").replace(";", " ").split()[2:]]
-    rows = np.array(numbers).reshape(-1, 4)           # (t, Ux, Uy, Uz)
-    times, values = s.table()
-    np.testing.assert_allclose(rows[:-1, 0], times, rtol=1e-9)
-    np.testing.assert_allclose(rows[:-1, 3], values, rtol=1e-9)
+    case = _case_copy(meshed, tmp_path / "case")
+    write_inlet_table(case, s)
+    times = ["0.0005", "0.0115", "0.03", "5"]                 # ramp, hold, hold, past the end
+    for name in times:
+        _evaluate_inlet(case, name)
+    proc = subprocess.run(["postProcess", "-case", str(case), "-time", ",".join(times),
+                           "-func", "patchAverage(name=inlet,U)"], capture_output=True, text=True,
+                          env=fbcase.foam_environment(), timeout=120)
+    assert proc.returncode == 0, proc.stdout[-2000:]
+    rows = [ln.split("=", 1)[1] for ln in proc.stdout.splitlines() if "areaAverage(inlet) of U" in ln]
+    uz = [float(r.replace("(", " ").replace(")", " ").split()[2]) for r in rows]
+    np.testing.assert_allclose(uz, s.velocity([float(t) for t in times]), rtol=1e-9, atol=0)
+    assert uz[-1] == pytest.approx(2.5e-3, rel=1e-9)          # the last value is held
+    # the time directories name the table file instead of carrying the table
+    assert "inletVelocityTable" in (case / "0.03" / "U").read_bytes().decode("latin1")
 
 
-def _write_particle_series(directory, frames):
+def _write_particle_series(directory, frames, speed=None):
     pv = pytest.importorskip("pyvista")
     directory.mkdir(parents=True, exist_ok=True)
     entries = []
     for k, (t, x) in enumerate(frames):
         poly = pv.PolyData(x)
         poly["radius"] = np.full(len(x), 25e-6)
+        if speed is not None:               # all moving at `speed` [m/s], in random directions
+            v = np.random.default_rng(k).normal(size=x.shape)
+            poly["velocity"] = speed * v / np.linalg.norm(v, axis=1)[:, None]
         name = f"particles_{k:06d}.vtp"
         poly.save(directory / name)
         entries.append(f'    <DataSet timestep="{t!r}" part="0" file="{name}"/>')
@@ -82,33 +114,66 @@ def _write_particle_series(directory, frames):
 
 
 @needs_foam
-def test_paraview_opens_particles_and_fields_at_a_matching_time(meshed):
+def test_paraview_opens_particles_and_fields_at_a_matching_time(meshed, tmp_path):
     _paraview_or_skip()
-    z = fbcase.cell_geometry(LENGTHS, CELLS)["centres"][:, 2]
+    case = _case_copy(meshed, tmp_path / "case")
+    geo = fbcase.cell_geometry(LENGTHS, CELLS)["centres"]
+    z = geo[:, 2]
     eps_late = 0.4 + 0.5 * z / LENGTHS[2]               # 0.425 .. 0.875
-    fbcase.write_scalar_field(meshed, "0.005", "eps", np.full(z.size, 0.97))
-    fbcase.write_scalar_field(meshed, "0.01", "eps", eps_late)
+    fbcase.write_scalar_field(case, "0.005", "eps", np.full(z.size, 0.97))
+    fbcase.write_scalar_field(case, "0.01", "eps", eps_late)
+    # U at 0.01 as the solver writes it (binary, the inlet evaluated from the table): at
+    # 0.01 s the schedule holds 2 u_ref; the interstitial U_z rises with height
+    u_ref = 2.5e-3
+    write_inlet_table(case, Schedule([0.5, 2.0], [], u_ref=u_ref, hold_fixed=0.005, hold_fluid=0.02, ramp=0.001))
+    uz = 4e-3 + 6e-3 * z / LENGTHS[2]
+    _evaluate_inlet(case, "0.01", uz_internal=uz)
     rng = np.random.default_rng(0)
     frames = [(0.005, rng.uniform(0, 1, (50, 3)) * [6e-4, 6e-4, 1e-3]),
               (0.01, rng.uniform(0, 1, (70, 3)) * [6e-4, 6e-4, 1e-3]),
               (0.02, rng.uniform(0, 1, (90, 3)) * [6e-4, 6e-4, 1e-3])]   # no fluid at 0.02
-    pvd = _write_particle_series(meshed / "particles", frames)
-    png = meshed / "paraview.png"
+    pvd = _write_particle_series(case / "particles", frames, speed=0.02)
+    png = case / "paraview.png"
     from coupler.fluidised_bed.run import run_xvfb
 
-    proc = run_xvfb(["xvfb-run", "-a", "pvpython", str(meshed / "render_paraview.py"),
-                     "--case", str(meshed / "case.foam"), "--particles", str(pvd),
-                     "--out", str(png), "--size", "400", "500"], timeout=240, cwd=meshed)
+    # the environment of a user's shell: no PYTHONUNBUFFERED (the summary must not depend on
+    # pvpython's stdout), nothing but what xvfb-run and pvpython need
+    env = {k: v for k, v in os.environ.items() if k in ("PATH", "HOME", "LANG", "DISPLAY", "XAUTHORITY")}
+    proc = run_xvfb(["xvfb-run", "-a", "pvpython", str(case / "render_paraview.py"),
+                     "--case", str(case / "case.foam"), "--particles", str(pvd),
+                     "--out", str(png), "--size", "960", "600", "--u-mf", repr(u_ref)],
+                    timeout=240, cwd=case, env=env)
     assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
-    line = [ln for ln in proc.stdout.splitlines() if ln.startswith("PARAVIEW_SUMMARY ")][-1]
-    summary = json.loads(line.split(" ", 1)[1])
+    summary = json.loads((case / "paraview.json").read_text())
+    assert not (case / "paraview.json.tmp").exists()
     assert summary["time"] == pytest.approx(0.01, abs=1e-12)   # latest time both hold
     assert summary["n_cells"] == 90
     assert summary["n_particles"] == 70
     assert summary["field"] == "eps"
     np.testing.assert_allclose(summary["field_range"], [eps_late.min(), eps_late.max()], rtol=1e-6)
+    assert summary["inlet_velocity"] == pytest.approx(2 * u_ref, rel=1e-6)
+    assert summary["u_over_u_mf"] == pytest.approx(2.0, rel=1e-6)
+    # framed on the bed: from the inlet to above its highest particle, not the whole column
+    top_mm = (frames[1][1][:, 2].max() + 25e-6) * 1e3
+    x0, x1, z0, z1 = summary["frame_mm"]
+    assert (x0, z0) == (pytest.approx(0.0, abs=1e-6), pytest.approx(0.0, abs=1e-6))
+    assert x1 == pytest.approx(0.6, rel=1e-6)
+    assert top_mm < z1 < LENGTHS[2] * 1e3
+    # colour ranges of the slices: the cells of the frame (their bottom below its top)
+    shown = (z - 0.5 * LENGTHS[2] / CELLS[2]) * 1e3 < z1
+    np.testing.assert_allclose(summary["slice_range"], [eps_late[shown].min(), eps_late[shown].max()], rtol=1e-6)
+    np.testing.assert_allclose(summary["Uz_range_mm_s"], [uz[shown].min() * 1e3, uz[shown].max() * 1e3], rtol=1e-6)
+    assert summary["particle_colour"] == "speed_mm_s"
+    np.testing.assert_allclose(summary["particle_colour_range"], [20.0, 20.0], rtol=1e-6)
+    assert summary["panels"] == 3
+    # the case's files parse cleanly in ParaView's reader
+    assert "Discarding" not in proc.stdout + proc.stderr, (proc.stdout + proc.stderr)[-3000:]
     import matplotlib.image as mpimg
-    img = mpimg.imread(png)
-    assert img.shape[:2] == (500, 400)
-    # something was drawn: a good share of the pixels are not the white background
-    assert np.mean(img[..., :3].min(axis=2) < 0.9) > 0.05
+    img = mpimg.imread(png)[..., :3]
+    assert img.shape[:2] == (600, 960)
+    # something was drawn: a good share of the pixels are not the white background, and
+    # the colour maps put colour (not only black text and grey lines) into each third
+    assert np.mean(img.min(axis=2) < 0.9) > 0.05
+    saturation = img.max(axis=2) - img.min(axis=2)
+    for third in np.array_split(saturation, 3, axis=1):
+        assert np.mean(third > 0.3) > 0.02

@@ -1,8 +1,9 @@
 """The superficial-velocity protocol: steps up from well below U_mf to several U_mf, then
 down again, each held for a fixed time, joined by short linear ramps.
 
-The inlet patch of ``0/U`` carries the protocol as an OpenFOAM ``uniformFixedValue`` table, so
-the fluid solver follows it from its own dictionaries and the particle side needs no hook.
+The inlet patch of ``0/U`` carries the protocol as an OpenFOAM ``uniformFixedValue`` table
+(``tableFile``: ``constant/inletVelocityTable``), so the fluid solver follows it from its own
+dictionaries and the particle side needs no hook.
 Each step is held long enough for dP to settle; ``analysis.StepRecord.drift`` checks that
 afterwards for every step.
 """
@@ -87,25 +88,34 @@ class Schedule:
         return np.asarray(times), np.asarray(values)
 
     def foam_table(self) -> str:
-        """The ``uniformValue table (...)`` entry for the inlet of 0/U (vertical flow)."""
+        """The inlet table as OpenFOAM reads it from a ``tableFile``: a list of
+        ``(time [s] (0 0 U [m/s]))`` rows (vertical flow)."""
         times, values = self.table()
-        rows = "\n".join(f"            ({t:.10g} (0 0 {u:.10g}))" for t, u in zip(times, values))
+        rows = "\n".join(f"    ({t:.10g} (0 0 {u:.10g}))" for t, u in zip(times, values))
         # hold the last value beyond the end so a solver step past t_end stays defined
-        rows += f"\n            ({self.t_end * 2.0 + 1.0:.10g} (0 0 {values[-1]:.10g}))"
-        return f"table\n        (\n{rows}\n        )"
+        rows += f"\n    ({self.t_end * 2.0 + 1.0:.10g} (0 0 {values[-1]:.10g}))"
+        return f"(\n{rows}\n)\n"
+
+
+INLET_TABLE = Path("constant") / "inletVelocityTable"
 
 
 def write_inlet_table(case_dir, schedule: Schedule) -> Path:
-    """Rewrite the inlet's table in ``case_dir/0/U`` with the schedule; returns the file."""
-    path = Path(case_dir) / "0" / "U"
-    text = path.read_text()
-    start = text.find("uniformValue")
-    if start < 0:
-        raise ValueError(f"{path}: the inlet has no 'uniformValue' entry to rewrite")
-    head = text[:start]
-    end = text.find(";", start)
-    if text[start:end].count("(") != text[start:end].count(")"):
-        raise ValueError(f"{path}: cannot parse the inlet's uniformValue entry")
-    new = head + "uniformValue    " + schedule.foam_table() + text[end:]
-    path.write_text(new)
+    """Write the schedule to ``case_dir/constant/inletVelocityTable`` (atomically), the file
+    the inlet of ``0/U`` reads as its ``tableFile``; returns the file.
+
+    The table lives outside 0/U so that the solver's time directories carry only its name:
+    written inline it is a list of lists, which ParaView's OpenFOAM reader cannot parse in a
+    binary field file (one "Discarding nested list data" warning per row)."""
+    case_dir = Path(case_dir)
+    u_file = case_dir / "0" / "U"
+    if "inletVelocityTable" not in u_file.read_text():
+        raise ValueError(f"{u_file}: the inlet does not read constant/inletVelocityTable "
+                         "(uniformValue tableFile; uniformValueCoeffs { file "
+                         '"$FOAM_CASE/constant/inletVelocityTable"; })')
+    path = case_dir / INLET_TABLE
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text("// inlet velocity: (time [s] (Ux Uy Uz) [m/s]), written by "
+                   "coupler.fluidised_bed.schedule\n" + schedule.foam_table())
+    tmp.replace(path)
     return path
