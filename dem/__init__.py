@@ -3,6 +3,18 @@
 Public API (docs/dem-api.md): Material, Simulation, PlaneWall, VTKWriter, load_scene,
 save_scene, insertion.
 """
+import os as _os
+
+# numba's TBB threading layer can spin for minutes in its shutdown after a run has finished
+# (tbb finalize -> sched_yield, seen with Debian's libtbb12 2021.8); OpenMP and numba's own
+# workqueue exit at once and give the same numbers. Set before any parallel kernel runs; an
+# explicit NUMBA_THREADING_LAYER(_PRIORITY) of the user wins.
+if not ({"NUMBA_THREADING_LAYER", "NUMBA_THREADING_LAYER_PRIORITY"} & set(_os.environ)):
+    import numba as _numba
+
+    _os.environ["NUMBA_THREADING_LAYER_PRIORITY"] = "omp workqueue tbb"  # for child processes
+    _numba.config.THREADING_LAYER_PRIORITY = ["omp", "workqueue", "tbb"]
+
 from dem import insertion
 from dem.contact.probe import ContactProbe
 from dem.io.vtk import VTKWriter
