@@ -216,9 +216,13 @@ def analyse_run(out, settings, sched, pack, cost, t_dp, dp, rec_t, rec_h, rec_ep
     summary["settings"] = settings.raw
     paths["summary"].write_text(json.dumps(summary, indent=1, default=float))
     if render:
-        png = render_paraview(case_dir, out / "post" / "paraview.png", log=log)
+        # the bubbling bed at the end of the top velocity's hold (on the way up)
+        top = max(sched.steps, key=lambda s: s.U)
+        png = render_paraview(case_dir, out / "post" / "paraview.png", log=log, u_mf=sched.u_ref,
+                              before=top.t_end)
         if png is not None:
             paths["paraview"] = png
+            paths["paraview_summary"] = png.with_suffix(".json")
     result["paths"] = {k: str(v) for k, v in paths.items()}
     result["case_dir"] = str(case_dir)
     return result
@@ -252,8 +256,11 @@ def run_xvfb(cmd, timeout: float, attempts: int = 3, **kw):
     return proc
 
 
-def render_paraview(case_dir, png, log=print):
-    """Run render_paraview.py with pvpython under xvfb-run; None when ParaView is missing."""
+def render_paraview(case_dir, png, log=print, u_mf=None, before=None):
+    """Run render_paraview.py with pvpython under xvfb-run: the picture `png` at the latest
+    time both particles and gas hold (not after `before` [s] if given), U labelled in U_mf
+    [m/s] if given; its summary (time, counts, ranges) is the JSON file beside it. None when
+    ParaView is missing or the render failed."""
     if not (shutil.which("pvpython") and shutil.which("xvfb-run")):
         log("[fluidised-bed] pvpython/xvfb-run not found: skipping the ParaView picture "
             "(apt-get install paraview python3-paraview xvfb)")
@@ -262,10 +269,20 @@ def render_paraview(case_dir, png, log=print):
     cmd = ["xvfb-run", "-a", "pvpython", str(case_dir / "render_paraview.py"), "--case",
            str(case_dir / "case.foam"), "--particles", str(case_dir / "particles" / "particles.pvd"),
            "--out", str(png)]
+    if u_mf is not None:
+        cmd += ["--u-mf", repr(float(u_mf))]
+    if before is not None:
+        cmd += ["--before", repr(float(before))]
     proc = run_xvfb(cmd, timeout=600)
-    if proc.returncode != 0:
+    summary = Path(png).with_suffix(".json")
+    # the result travels by the JSON file: pvpython's stdout is lost when not a terminal
+    if proc.returncode != 0 or not summary.exists():
         log(f"[fluidised-bed] ParaView render failed ({proc.returncode}):\n{proc.stdout[-1500:]}{proc.stderr[-1500:]}")
         return None
+    info = json.loads(summary.read_text())
+    u = f", U = {info['u_over_u_mf']:.3g} U_mf" if info.get("u_over_u_mf") else ""
+    log(f"[fluidised-bed] ParaView picture at t = {info['time']:.4g} s{u}: {info['n_particles']} particles, "
+        f"{info['n_cells']} cells, {info['image_size'][0]} x {info['image_size'][1]} px")
     return Path(png)
 
 
@@ -285,7 +302,7 @@ def _read_override(text: str) -> dict:
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="scripts/run_fluidised_bed.sh",
-                                 description="the fluidised bed from fixed bed to bubbling (issue 5)")
+                                 description="the fluidised bed from fixed bed to bubbling")
     g = ap.add_mutually_exclusive_group()
     g.add_argument("--full", action="store_true", help="the 100,000-particle case (hours)")
     g.add_argument("--quick", action="store_true", help="the test-suite variant (about a minute)")
