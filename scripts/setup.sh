@@ -10,7 +10,7 @@ cd "$ROOT"
 log() { printf '[setup] %s\n' "$*" >&2; }
 
 APT_PKGS=(openfoam openmpi-bin libopenmpi-dev dpkg-dev g++ make flex libfl-dev zlib1g-dev)
-[ "${DEMFOAM_WITH_PARAVIEW:-0}" = 1 ] && APT_PKGS+=(paraview python3-paraview xvfb)
+[ "${DEMFOAM_WITH_PARAVIEW:-0}" = 1 ] && APT_PKGS+=(paraview python3-paraview xvfb fonts-dejavu-core)
 
 need_apt=()
 for p in "${APT_PKGS[@]}"; do

@@ -21,7 +21,7 @@ def _paraview_or_skip():
     if not have:
         if os.environ.get("DEMFOAM_WITH_PARAVIEW") == "1":
             pytest.fail("DEMFOAM_WITH_PARAVIEW=1 but pvpython/xvfb-run are missing: "
-                        "apt-get install paraview python3-paraview xvfb")
+                        "apt-get install paraview python3-paraview xvfb fonts-dejavu-core")
         pytest.skip("ParaView not installed (scripts/test.sh installs it)")
 
 
@@ -166,6 +166,8 @@ def test_paraview_opens_particles_and_fields_at_a_matching_time(meshed, tmp_path
     assert summary["particle_colour"] == "speed_mm_s"
     np.testing.assert_allclose(summary["particle_colour_range"], [20.0, 20.0], rtol=1e-6)
     assert summary["panels"] == 3
+    if os.environ.get("DEMFOAM_WITH_PARAVIEW") == "1":     # setup installed fonts-dejavu-core
+        assert summary["font"] and summary["font"].endswith("DejaVuSans.ttf"), summary["font"]
     # the case's files parse cleanly in ParaView's reader
     assert "Discarding" not in proc.stdout + proc.stderr, (proc.stdout + proc.stderr)[-3000:]
     import matplotlib.image as mpimg

@@ -263,7 +263,7 @@ def render_paraview(case_dir, png, log=print, u_mf=None, before=None):
     ParaView is missing or the render failed."""
     if not (shutil.which("pvpython") and shutil.which("xvfb-run")):
         log("[fluidised-bed] pvpython/xvfb-run not found: skipping the ParaView picture "
-            "(apt-get install paraview python3-paraview xvfb)")
+            "(apt-get install paraview python3-paraview xvfb fonts-dejavu-core)")
         return None
     case_dir = Path(case_dir)
     cmd = ["xvfb-run", "-a", "pvpython", str(case_dir / "render_paraview.py"), "--case",
