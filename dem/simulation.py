@@ -724,9 +724,19 @@ class Simulation:
             warnings.warn(msg, RuntimeWarning, stacklevel=3)
         s.steps_per_contact = s.min_contact_time / self._dt
         if s.steps_per_contact < MIN_STEPS_PER_CONTACT:
-            msg = (f"dt = {self._dt:.3g} s resolves the shortest contact ({s.min_contact_time:.3g} s)"
-                   f" with only {s.steps_per_contact:.3g} steps (< {MIN_STEPS_PER_CONTACT})")
-            if msg not in s.warnings:
+            head = "dt = "
+            msg = (f"{head}{self._dt:.3g} s resolves the shortest contact ({s.min_contact_time:.3g} s)"
+                   f" with only {s.steps_per_contact:.3g} steps (< {MIN_STEPS_PER_CONTACT}): the "
+                   f"impacts are faster than dt was chosen for; use dt <= "
+                   f"{s.min_contact_time / MIN_STEPS_PER_CONTACT:.3g} s, or set_timestep(fraction, "
+                   "impact_velocity=the fastest approach speed)")
+            # once per simulation: a settling bed shortens its shortest contact at every
+            # check, and one line per check buries the run's output; stats.warnings keeps
+            # the worst
+            old = [k for k, w in enumerate(s.warnings) if w.startswith(head) and "resolves the shortest" in w]
+            if old:
+                s.warnings[old[0]] = msg
+            else:
                 s.warnings.append(msg)
                 warnings.warn(msg, RuntimeWarning, stacklevel=3)
 

@@ -227,3 +227,32 @@ def test_insertion_helpers():
                                                                4e-4, seed=5))
     with pytest.raises(ValueError, match="solid fraction 3.35 of the box"):
         dem.insertion.random_fill((0, 0, 0), (2e-3,) * 3, 100, 4e-4, max_tries=20)
+
+
+def test_under_resolved_contacts_warn_once_with_the_advice():
+    """Spheres dropped from rising heights hit ever faster: every chunk of steps finds a
+    shorter contact than the last, and the warning still comes once, naming the dt to use."""
+    import warnings
+
+    glass = dem.Material("glass", E=5e6, nu=0.3, density=2500.0, friction=0.3, restitution=0.6)
+    sim = dem.Simulation(gravity=(0.0, 0.0, -9.81))
+    sim.add_material(glass)
+    sim.set_contact("glass", "glass", law="hertz-mindlin", damping="thornton")
+    sim.add_box((0, 0, 0), (0.02, 0.004, 0.05), "glass")
+    r = 5e-4
+    heights = np.array([1.0, 4.0, 9.0, 16.0, 25.0]) * 1e-3       # impacts at 0.14 .. 0.7 m/s
+    x = np.column_stack((np.arange(1, 6) * 3.5e-3, np.full(5, 2e-3), r + heights))
+    sim.add_particles(x, np.full(5, r), "glass")
+    sim.set_timestep(0.2, impact_velocity=0.05)      # chosen for slow impacts only
+    with warnings.catch_warnings(record=True) as seen:
+        warnings.simplefilter("always")
+        for _ in range(40):
+            sim.run(int(2e-3 / sim.dt))
+    msgs = [str(w.message) for w in seen if "resolves the shortest contact" in str(w.message)]
+    assert len(msgs) == 1, msgs
+    assert f"use dt <= " in msgs[0] and "impact_velocity" in msgs[0]
+    kept = [w for w in sim.stats.warnings if "resolves the shortest contact" in w]
+    assert len(kept) == 1
+    # the kept line reports the worst contact of the whole run, the warning an earlier one
+    assert f"only {sim.stats.steps_per_contact:.3g} steps" in kept[0]
+    assert kept[0] != msgs[0]
