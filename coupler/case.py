@@ -40,7 +40,17 @@ from .mesh import load_mesh
 
 
 def particle_positions(spec: dict) -> tuple[np.ndarray, float]:
-    """Centres (n,3) [m] and radius [m] of the bed described by ``particles``."""
+    """Centres (n,3) [m] and radius [m] of the bed described by ``particles``.
+
+    cubic: the lattice points of spacing spacing_over_d x d in the region (centred in it), or
+    with ``n_particles`` the lowest n of them (layer by layer from region.lo[2] up).
+    random (dem.insertion.random_fill, seeded by ``seed``): ``solid_fraction`` alone fills
+    the region to that fraction; ``n_particles`` alone puts n spheres in the region;
+    both: n spheres at that fraction in a region whose top, lo[2] + n V_p / (phi A), is
+    computed (region.hi[2] is then the highest it may reach). The fill reaches a solid
+    fraction of dem.insertion.RANDOM_FILL_MAX_FRACTION (0.50)."""
+    from dem import insertion
+
     d = float(spec["diameter"])
     if not (d > 0 and math.isfinite(d)):
         raise ValueError(f"particles.diameter = {d} must be finite and > 0 [m]")
@@ -48,6 +58,12 @@ def particle_positions(spec: dict) -> tuple[np.ndarray, float]:
     hi = np.asarray(spec["region"]["hi"], float)
     if lo.shape != (3,) or hi.shape != (3,) or np.any(hi - lo < d):
         raise ValueError(f"particles.region lo {lo} / hi {hi} must span at least one diameter [m]")
+    n_want = spec.get("n_particles")
+    if n_want is not None:
+        if isinstance(n_want, bool) or int(n_want) != n_want or n_want < 1:
+            raise ValueError(f"particles.n_particles = {n_want!r} must be an integer >= 1")
+        n_want = int(n_want)
+    v_p = math.pi * d**3 / 6
     kind = spec.get("packing", "cubic")
     if kind == "cubic":
         s = float(spec.get("spacing_over_d", 1.0)) * d
@@ -59,13 +75,45 @@ def particle_positions(spec: dict) -> tuple[np.ndarray, float]:
         axes = [lo[a] + (hi[a] - lo[a] - n[a] * s) / 2 + s * (np.arange(n[a]) + 0.5) for a in range(3)]
         g = np.meshgrid(*axes, indexing="ij")
         x = np.stack([c.ravel(order="F") for c in g], axis=1)
+        if n_want is not None:
+            if n_want > len(x):
+                layers = -(-n_want // int(n[0] * n[1]))
+                raise ValueError(f"particles.n_particles = {n_want}: the region holds only {len(x)} lattice "
+                                 f"points at spacing {s:.4g} m ({n[0]} x {n[1]} per layer); raise region.hi[2] "
+                                 f"to at least {lo[2] + layers * s:.6g} m")
+            x = x[:n_want]
     elif kind == "random":
-        from dem import insertion
-
-        phi = float(spec["solid_fraction"])
-        if not 0 < phi < 0.38:
-            raise ValueError(f"particles.solid_fraction = {phi} must lie in (0, 0.38) for a random fill")
-        n = int(phi * np.prod(hi - lo) / (math.pi * d**3 / 6))
+        phi = spec.get("solid_fraction")
+        limit = insertion.RANDOM_FILL_MAX_FRACTION
+        if phi is None and n_want is None:
+            raise ValueError("particles: a random packing needs solid_fraction, n_particles or both")
+        if phi is not None:
+            phi = float(phi)
+            if not 0 < phi <= limit:
+                raise ValueError(f"particles.solid_fraction = {phi} must lie in (0, {limit}] for a random "
+                                 "fill (the fraction it reaches)")
+        if phi is not None and n_want is not None:
+            area = (hi[0] - lo[0]) * (hi[1] - lo[1])
+            top = lo[2] + n_want * v_p / (phi * area)
+            if top > hi[2] * (1 + 1e-12):
+                raise ValueError(f"particles: {n_want} particles of {d:g} m at solid fraction {phi} need the "
+                                 f"region up to z = {top:.6g} m, above region.hi[2] = {hi[2]:g} m")
+            if top - lo[2] < d:
+                raise ValueError(f"particles: {n_want} particles at solid fraction {phi} make a region "
+                                 f"{top - lo[2]:.3g} m high, less than one diameter")
+            hi = np.array([hi[0], hi[1], top])
+            n = n_want
+        elif n_want is not None:
+            n = n_want
+            frac = n * v_p / float(np.prod(hi - lo))
+            if frac > limit:
+                raise ValueError(f"particles.n_particles = {n} in particles.region is a solid fraction "
+                                 f"{frac:.3g}, above the {limit} the random fill reaches: enlarge the region "
+                                 "or give solid_fraction too (the region's height then follows)")
+        else:
+            n = int(phi * np.prod(hi - lo) / v_p)
+            if n < 1:
+                raise ValueError(f"particles.solid_fraction = {phi} of the region is less than one particle")
         x = insertion.random_fill(lo, hi, n, 0.5 * d, seed=int(spec.get("seed", 0)))
     else:
         raise ValueError(f"particles.packing {kind!r} unknown; allowed: cubic, random")
@@ -86,19 +134,48 @@ def build_simulation(cfg: dict, x=None, radius=None):
     return sim
 
 
-def write_schedule(case, s: CouplingSettings, end_time: float | None = None) -> None:
-    """Write deltaT/endTime (controlDict) and couplingProperties from the settings."""
-    from .bridges.foamcase import set_entry
+def _same_entry(old: str, new: str, kind) -> bool:
+    try:
+        return kind(float(old) if kind is int else old) == kind(new) if kind is not float \
+            else float(old) == float(new)
+    except (TypeError, ValueError):
+        return False
+
+
+def write_schedule(case, s: CouplingSettings, end_time: float | None = None, out=None) -> list[str]:
+    """Write deltaT/endTime (controlDict) and couplingProperties from the settings.
+
+    Only entries whose value differs are rewritten; each change is printed on ``out`` (None:
+    silent) as ``file: entry old -> new`` and returned; nothing is printed when nothing
+    changed."""
+    from .bridges.foamcase import get_entry, set_entry
 
     case = Path(case)
-    cd = case / "system" / "controlDict"
-    set_entry(cd, "deltaT", repr(s.fluid_dt))
-    set_entry(cd, "endTime", repr(float(end_time if end_time is not None else s.end_time)))
-    cp = case / "constant" / "couplingProperties"
-    set_entry(cp, "formulation", s.formulation)
-    set_entry(cp, "bridge", s.bridge if s.bridge != "stub" else "file")
-    set_entry(cp, "couplingInterval", str(s.coupling_interval))
-    set_entry(cp, "demTimeStep", repr(s.dem_dt))
+    end = float(end_time if end_time is not None else s.end_time)
+    entries = [("system/controlDict", "deltaT", repr(s.fluid_dt), float),
+               ("system/controlDict", "endTime", repr(end), float),
+               ("constant/couplingProperties", "formulation", s.formulation, str),
+               ("constant/couplingProperties", "bridge", s.bridge if s.bridge != "stub" else "file", str),
+               ("constant/couplingProperties", "couplingInterval", str(s.coupling_interval), int),
+               ("constant/couplingProperties", "demTimeStep", repr(s.dem_dt), float)]
+    changes = []
+    for rel, key, new, kind in entries:
+        old = get_entry(case / rel, key)
+        if old is not None and _same_entry(old, new, kind):
+            continue
+        set_entry(case / rel, key, new)
+        note = ""
+        if kind is float and old is not None:
+            try:
+                if abs(float(old) - float(new)) <= 1e-12 * abs(float(new)):
+                    note = " (rounding only: the exact product)"
+            except ValueError:
+                pass
+        changes.append(f"{rel}: {key} {old if old is not None else '(absent)'} -> {new}{note}")
+    if out is not None and changes:
+        print(f"[run_case] coupling.json rewrote {len(changes)} case {'entry' if len(changes) == 1 else 'entries'}:\n"
+              + "\n".join("  " + c for c in changes), file=out)
+    return changes
 
 
 def prepare_mesh(case, nprocs: int = 1) -> None:
@@ -297,6 +374,109 @@ class _Writer:
         sim.save_restart(self.dir / f"restart_{t:.10g}.npz")
 
 
+def _time_dir(root: Path, t: float) -> Path | None:
+    """The time directory of ``root`` holding time t [s], or None."""
+    for p in root.iterdir() if root.is_dir() else ():
+        if p.is_dir() and re.fullmatch(r"[0-9.eE+-]+", p.name):
+            try:
+                if abs(float(p.name) - t) <= 1e-9 * max(abs(t), 1e-30):
+                    return p
+            except ValueError:
+                pass
+    return None
+
+
+def exact_start_time(case, t: float) -> str:
+    """startTime for a restart at t [s]: the solver's own time value, as it wrote it to
+    ``<time>/uniform/time`` (18 digits), so the restarted clock is bit-identical to the
+    uninterrupted run's (a time-dependent inlet depends on it); else t with 10 digits."""
+    from .bridges.foamcase import get_entry
+
+    case = Path(case)
+    root = case / "processor0" if (case / "processor0").is_dir() else case
+    d = _time_dir(root, t)
+    f = d / "uniform" / "time" if d is not None else None
+    if f is not None and f.is_file():
+        value = get_entry(f, "value")
+        try:
+            if value is not None and abs(float(value) - t) <= 1e-9 * max(abs(t), 1e-30):
+                return value
+        except ValueError:
+            pass
+    return f"{t:.10g}"
+
+
+def setup_inlet(case, cfg: dict, s: CouplingSettings, t0: float = 0.0, out=sys.stdout):
+    """The ``inlet`` block of coupling.json made what the solver applies (None without one).
+
+    Writes constant/inletVelocityTable for the fluid step and makes the patch of 0/U (and of
+    every processor*/0/U) a uniformFixedValue reading it, with its value at t = 0. On a
+    restart (t0 > 0) the patch of the restart time's U is pointed at the same table with the
+    value the solver wrote kept, so the restarted run follows this coupling.json, not the
+    table of the run that wrote the folder."""
+    from .inlet import InletSchedule, point_patch_at_table, write_table
+
+    if cfg.get("inlet") is None:
+        return None
+    case = Path(case)
+    sched = InletSchedule.from_config(cfg["inlet"])
+    table = write_table(case, sched, s.fluid_dt)
+    procs = sorted(case.glob("processor[0-9]*"))
+    for root in [case] + procs:
+        if (root / "0" / "U").is_file() or root == case:
+            point_patch_at_table(root / "0" / "U", sched.patch, value=sched.vector(0.0))
+    if t0 > 0:
+        for root in procs or [case]:
+            d = _time_dir(root, t0)
+            if d is not None and (d / "U").is_file():
+                point_patch_at_table(d / "U", sched.patch, value=None)
+    T = sched.times
+    print(f"[run_case] inlet {sched.patch!r}: {sched.interpolation} schedule of {len(T)} points, "
+          f"U = {sched.velocity(0.0):.6g} m/s at t = 0 s, {sched.velocity(T[-1]):.6g} m/s from {T[-1]:.6g} s "
+          f"({table.relative_to(case)})", file=out)
+    return sched
+
+
+def settle_particles(sim, cfg: dict, out=sys.stdout) -> dict | None:
+    """The ``settle`` block: the DEM alone under gravity, gas off, for settle.time [s] before the
+    coupled run (whose fluid clock then starts at 0). Returns what it did, or None."""
+    import time as _time
+
+    t_settle = float((cfg.get("settle") or {}).get("time", 0.0))
+    if t_settle <= 0.0:
+        return None
+    steps = int(round(t_settle / sim.dt))
+    print(f"[run_case] settling {t_settle:g} s ({steps} DEM steps of {sim.dt:g} s), gas off", file=out, flush=True)
+    every = float(cfg.get("coupling", {}).get("progress_every", 10.0))
+    wall0 = last = _time.perf_counter()
+    done = 0
+    while done < steps:
+        k = min(1000, steps - done)
+        sim.run(k)
+        done += k
+        now = _time.perf_counter()
+        if every and now - last >= every and done < steps:
+            print(f"[run_case] settling: {done}/{steps} steps, ETA {(steps - done) * (now - wall0) / done:.0f} s",
+                  file=out, flush=True)
+            last = now
+    n = max(sim.state.n, 1)
+    info = {"time_s": steps * sim.dt, "dem_steps": steps, "ke_per_particle_J": sim.kinetic_energy() / n,
+            "bed_top_m": float(np.max(sim.state.x[:, 2] + sim.state.radius)) if sim.state.n else None}
+    print(f"[run_case] settled: kinetic energy {info['ke_per_particle_J']:.3g} J per particle, bed top "
+          f"z = {info['bed_top_m']:.6g} m", file=out)
+    return info
+
+
+def _pressure_summary(dp_total: float, weight: float) -> dict:
+    """The last step's inlet-outlet difference, named: total (what the solver logs, the gas
+    column's weight included) and frictional (coupler.pressure)."""
+    from .pressure import frictional_pressure_drop
+
+    dp_total = float(dp_total)
+    return {"pressure_drop_total_Pa": dp_total, "gas_column_weight_Pa": float(weight),
+            "pressure_drop_frictional_Pa": float(frictional_pressure_drop(dp_total, weight))}
+
+
 def run_case(case, *, bridge: str | None = None, nprocs: int | None = None, end_time: float | None = None,
              restart: bool = False, timeout: float = 60.0, out=sys.stdout) -> dict:
     """Mesh, particles, the coupled run, outputs. Returns the summary (also written to
@@ -316,10 +496,11 @@ def run_case(case, *, bridge: str | None = None, nprocs: int | None = None, end_
     if s.bridge == "stub":
         raise ValueError("run_case needs a real solver: bridge 'file' or 'mpi'")
     write_every = write_every_from_control(case, s)
-    write_schedule(case, s)
+    write_schedule(case, s, out=out)
     prepare_mesh(case, s.nprocs)
     check_schedule(s, case)
     t0 = 0.0
+    settled = None
     cd = case / "system" / "controlDict"
     if restart and (found := latest_restart(case, out=out)) is not None:
         import dem
@@ -328,7 +509,7 @@ def run_case(case, *, bridge: str | None = None, nprocs: int | None = None, end_
         sim = dem.Simulation.load_restart(path)
         discard_after(case, t0, out=out)
         set_entry(cd, "startFrom", "startTime")
-        set_entry(cd, "startTime", f"{t0:.10g}")
+        set_entry(cd, "startTime", exact_start_time(case, t0))
         print(f"[run_case] restarting from t = {t0} s ({path.name})", file=out)
     else:
         if restart:
@@ -336,8 +517,13 @@ def run_case(case, *, bridge: str | None = None, nprocs: int | None = None, end_
         set_entry(cd, "startFrom", "startTime")
         set_entry(cd, "startTime", "0")
         sim = build_simulation(cfg)
+        settled = settle_particles(sim, cfg, out=out)
+    inlet = setup_inlet(case, cfg, s, t0, out=out)
     rho, mu = read_transport(case)
     mesh = load_mesh(case)
+    from .pressure import case_gas_column_weight
+
+    column = case_gas_column_weight(case)
     n_steps = int(round((s.end_time - t0) / s.fluid_dt))
     if n_steps < 1:
         raise ValueError(f"nothing to run: end_time {s.end_time} s <= start {t0} s")
@@ -366,7 +552,14 @@ def run_case(case, *, bridge: str | None = None, nprocs: int | None = None, end_
                "timings_per_step_s": run.timings.per_step(), "eps_clips": run.clips,
                "clipped_volume_m3": run.clipped_volume, "last_momentum_balance": run.last_balance,
                "last_solid_volume_error": run.last_vf.conservation_error if run.last_vf else None,
-               "pressure_drop_Pa": float(run.fluid.get("dp", float("nan")))}
+               **_pressure_summary(run.fluid.get("dp", float("nan")), column["weight_Pa"])}
+    if inlet is not None:
+        summary["inlet"] = {"patch": inlet.patch, "interpolation": inlet.interpolation,
+                            "velocity_at_end_m_per_s": inlet.velocity(run.time)}
+    summary["settle"] = settled if t0 == 0.0 else "before the restart"
+    print(f"[run_case] t = {run.time:.6g} s: inlet-outlet pressure difference (total) "
+          f"{summary['pressure_drop_total_Pa']:.6g} Pa = gas column weight {column['weight_Pa']:.6g} Pa + "
+          f"frictional {summary['pressure_drop_frictional_Pa']:.6g} Pa", file=out)
     (case / "coupling_summary.json").write_text(json.dumps(summary, indent=1))
     return summary
 
@@ -390,16 +583,23 @@ def post_process(case, nprocs: int = 1, out=sys.stdout) -> dict:
             matplotlib.use("Agg")
             import matplotlib.pyplot as plt
 
-            fig, ax = plt.subplots(figsize=(5, 3.2))
-            ax.plot(data[:, 0], data[:, 3])
+            from .pressure import case_gas_column_weight, frictional_pressure_drop
+
+            weight = case_gas_column_weight(case)["weight_Pa"]
+            fig, ax = plt.subplots(figsize=(6, 3.6))
+            ax.plot(data[:, 0], data[:, 3], label="total: p_in - p_out (gas column's weight included)")
+            ax.plot(data[:, 0], frictional_pressure_drop(data[:, 3], weight),
+                    label=f"frictional: total - rho_f g H ({weight:.4g} Pa)")
             ax.set_xlabel("time [s]")
-            ax.set_ylabel("p_in - p_out [Pa]")
-            ax.set_title(f"{case.name}: pressure drop")
+            ax.set_ylabel("pressure drop [Pa]")
+            ax.set_title(f"{case.name}: inlet-outlet pressure drop")
+            ax.legend(fontsize=8)
             fig.tight_layout()
             fig.savefig(case / "postProcessing" / "pressureDrop.png", dpi=120)
             plt.close(fig)
             res["pressure_drop_png"] = str(case / "postProcessing" / "pressureDrop.png")
-            res["final_pressure_drop_Pa"] = float(data[-1, 3])
+            res["final_pressure_drop_total_Pa"] = float(data[-1, 3])
+            res["final_pressure_drop_frictional_Pa"] = float(frictional_pressure_drop(data[-1, 3], weight))
     print(f"[run_case] ParaView: open {res['fluid_vtk']}/*.vtm (fluid) and {res['particles_pvd']} "
           "(particles, same times)", file=out)
     return res

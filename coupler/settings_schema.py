@@ -52,11 +52,27 @@ def particles_block() -> Block:
                            "region": "required: {\"lo\": [x, y, z], \"hi\": [x, y, z]} [m], where the bed is built"})
 
 
+def inlet_block() -> Block:
+    """The inlet velocity schedule (coupler/inlet.py checks the order of the times)."""
+    pair = Vec(2, Num(), unit="")
+    pair.rule = "must be a pair [time [s], velocity [m/s]] of numbers"
+    return Block({"patch": Str(), "schedule": ListOf(pair, min_len=1),
+                  "interpolation": Str(("step", "linear")), "direction": Vec()},
+                 required={"schedule": "required: [[time [s], superficial velocity [m/s]], ...]"})
+
+
+def settle_block() -> Block:
+    return Block({"time": Num(ge=0.0, unit="s")},
+                 required={"time": "required: how long the particles settle under gravity, gas off [s]"})
+
+
 # top-level blocks of coupling.json: name -> (rule, what it is when missing or None if optional)
 CASE_BLOCKS = {
     "coupling": (None, "required: the coupling block (coupling_interval, dem_dt, formulation, ...)"),
     "particles": (particles_block, "required: the particles block (material, diameter, region, packing)"),
     "scene": (None, "required: the DEM scene block (gravity, materials, contacts, walls)"),
+    "inlet": (inlet_block, None),
+    "settle": (settle_block, None),
 }
 
 

@@ -43,7 +43,7 @@ def _mutate(cfg, path, value=None, delete=False):
 
 # ----------------------------------------------------------------------------- coupling.json
 @pytest.mark.parametrize("path, value, names", [
-    ("scene2", {}, ["scene2 = {}", "unknown entry", "allowed in the top level: coupling, particles, scene"]),
+    ("scene2", {}, ["scene2 = {}", "unknown entry", "allowed in the top level: coupling, inlet, particles, scene, settle"]),
     ("coupling.coupling_intervall", 20, ["coupling.coupling_intervall = 20", "unknown entry", "coupling_interval"]),
     ("particles.diamter", 5e-5, ["particles.diamter", "unknown entry", "diameter"]),
     ("particles.region.low", [0, 0, 0], ["particles.region.low", "allowed in particles.region: hi, lo"]),
