@@ -76,7 +76,8 @@ class MPIBridge(SolverBridge):
     def _alive(self):
         for pid in self._pids:
             if not pid_alive(pid):
-                return f"solver process {pid} has exited"
+                why = " after a FatalError" if log_has_fatal(self.logs) else ""
+                return f"solver process {pid} has exited{why}"
         if log_has_fatal(self.logs):
             return "the solver stopped with a FatalError"
         return None
