@@ -254,3 +254,21 @@ def test_solver_message_of_another_run_is_refused_by_python(case):
     with pytest.raises(BridgeError, match=rf"carries run id {own ^ 0x5A5A}, this run is {own}"):
         br.exchange(1, _fields(br.n_cells))
     assert br.proc.poll() is not None
+
+
+# -- error messages ---------------------------------------------------------------------------
+def test_log_tail_always_holds_the_fatal_error(tmp_path):
+    from coupler.bridges.base import log_tail
+
+    log = tmp_path / "log.demfoamSolver"
+    fatal = ["--> FOAM FATAL IO ERROR: ", "entry 'inletPatch': patch 'inflow' is not a patch of the mesh",
+             "", "    From function Foam::couplingControl::patchID", "", "FOAM exiting"]
+    noise = [f"[vm:{i}] MPI abort noise line {i}" for i in range(60)]
+    log.write_text("\n".join([f"startup {i}" for i in range(30)] + fatal + noise) + "\n")
+    text = log_tail([log])
+    assert "entry 'inletPatch': patch 'inflow'" in text and "FOAM exiting" in text
+    assert "MPI abort noise line 59" in text and "MPI abort noise line 10\n" not in text
+    assert "startup 29" not in text
+    # a short log is shown whole, the block once
+    log.write_text("\n".join(["a", "b"] + fatal) + "\n")
+    assert log_tail([log]).count("FOAM FATAL") == 1 and "\na\n" in log_tail([log])
