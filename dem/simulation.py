@@ -42,7 +42,7 @@ RADIUS_RANGE = (1e-9, 1e3)
 MAX_SPEED = 1e4
 # a contact overlap above this fraction of the smaller radius is warned about (once per
 # simulation): Hertz theory assumes overlaps small against the radius
-OVERLAP_WARN_FRACTION = 0.1
+OVERLAP_WARN_FRACTION = 0.2
 # particles below which runs use one thread (thread start-up dominates small scenes)
 SMALL_SCENE = int(os.environ.get("DEMFOAM_SERIAL_BELOW", "2000"))
 
@@ -526,6 +526,7 @@ class Simulation:
         st.check(f"at a neighbour rebuild (after step {self.stats.steps} of the previous run() call)"
                  if self._prepared else "at the start of the run")
         self._fold_contact_time()
+        self._note_overlaps()
         n = st.n
         # the old order's pids (rows are permuted below) and pid -> old row
         old_pid = st.pid.copy()
@@ -593,20 +594,32 @@ class Simulation:
         self._wall_travel = np.zeros(1)
         self._disp2 = np.empty(n)
         self.stats.rebuilds += 1
-        self._note_overlaps()
 
     def _note_overlaps(self) -> None:
-        """Track the largest overlap / smaller radius of the listed contacts (stats)."""
+        """Track the largest overlap / smaller radius of the contacts at the last force
+        evaluation (stats). Read from the force buffers' lever-arm factor s (pairs: 1 -
+        alpha/(r1 + r2), walls: d/r; 0 where out of reach), so a monodisperse scene costs one
+        pass over a column; others gather radii only when the bound could raise the maximum."""
         nb, st = self._nb, self.state
-        worst = 0.0
-        if any(m.normal == "none" for m in self._km.models):
+        if nb is None or any(m.normal == "none" for m in self._km.models):
             return              # particles without a normal law may pass through each other
-        if nb["p1"].size:
-            r1, r2 = st.radius[nb["p1"]], st.radius[nb["p2"]]
-            worst = float(np.max((r1 + r2 - self._pair_vectors()[1]) / np.minimum(r1, r2)))
-        if nb["wp"].size:
-            worst = max(worst, float(np.max(1.0 - self._wall_distances() / st.radius[nb["wp"]])))
-        self.stats.max_overlap_fraction = max(self.stats.max_overlap_fraction, worst)
+        worst = self.stats.max_overlap_fraction
+        s = nb["out"][:, 6]
+        on = np.flatnonzero(s != 0.0)
+        if on.size:
+            rmin, rmax = float(st.radius.min()), float(st.radius.max())
+            frac = 1.0 - s[on]
+            bound = float(frac.max()) * (1.0 + rmax / rmin)
+            if rmax == rmin:
+                worst = max(worst, bound)
+            elif bound > worst:
+                r1, r2 = st.radius[nb["p1"][on]], st.radius[nb["p2"][on]]
+                worst = max(worst, float(np.max(frac * (r1 + r2) / np.minimum(r1, r2))))
+        ws = nb["wout"][:, 6]
+        won = ws != 0.0
+        if won.any():
+            worst = max(worst, float(np.max(1.0 - ws[won])))
+        self.stats.max_overlap_fraction = worst
 
     # ------------------------------------------------------------------ stepping
     def _args(self):

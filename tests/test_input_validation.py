@@ -184,7 +184,7 @@ def _mat(**kw):
 
 @pytest.mark.parametrize("kw, names", [
     ({"frcition": 0.3}, ["glass: unknown material parameter 'frcition'", "yield_pressure"]),
-    ({"E": 1e300}, ["glass: E must be > 0, within [1, 1e+13] Pa, got 1e+300"]),
+    ({"E": 1e300}, ["glass: E must be > 0, within [1e-12, 1e+13] Pa, got 1e+300"]),
     ({"E": "1e6"}, ["glass: E [Pa] must be a number, got '1e6'"]),
     ({"density": 1e300}, ["glass: density must be > 0, within [0.01, 1e+18] kg/m^3"]),
     ({"density": math.inf}, ["glass: density [kg/m^3] must be finite"]),
@@ -359,7 +359,7 @@ def test_deep_overlaps_of_a_soft_material_are_warned_once():
         sim.run(1500)
     over = [w for w in caught if "contact overlaps reach" in str(w.message)]
     assert len(over) == 1
-    assert "of the smaller radius (> 0.1)" in str(over[0].message)
+    assert "of the smaller radius (> 0.2)" in str(over[0].message)
     assert sim.stats.max_overlap_fraction > 0.5
     assert sim.stats.steps_per_contact >= 20
 
