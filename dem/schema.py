@@ -132,7 +132,7 @@ class Vec(Spec):
     def __init__(self, n: int = 3, item: Spec | None = None, unit: str = ""):
         self.n, self.item = n, item or Num(unit=unit)
         self.rule = f"must be a list of {n} numbers" + (f" [{unit}]" if unit else "") \
-            if item is None else f"must be a list of {n} items that each {self.item.rule}"
+            if item is None else f"must be a list of {n} items, each {self.item.rule.removeprefix('must be ')}"
 
     def check(self, value, file, path):
         if not isinstance(value, list) or len(value) != self.n:

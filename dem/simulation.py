@@ -71,7 +71,10 @@ class Simulation:
 
     def __init__(self, gravity=(0.0, 0.0, 0.0), skin: float | None = None,
                  overlap_tolerance: float = 0.01):
-        g = np.asarray(gravity, float).reshape(-1)
+        try:
+            g = np.asarray(gravity, float).reshape(-1)
+        except (TypeError, ValueError):
+            g = np.full(1, np.nan)
         if g.shape != (3,) or not np.all(np.isfinite(g)):
             raise ValueError(f"gravity must be 3 finite numbers [m/s^2], got {gravity!r}")
         self.gravity = g
@@ -154,7 +157,14 @@ class Simulation:
 
     def add_particles(self, x, radius, material: str, v=None, omega=None) -> np.ndarray:
         """Add particles; x (n,3) [m], radius (n,) or scalar [m], v, omega (n,3). Returns pids."""
-        x = np.array(x, float, ndmin=2)
+        try:
+            if np.asarray(x).dtype.kind not in "iuf" or np.asarray(radius).dtype.kind not in "iuf":
+                raise TypeError("not numbers")
+            x = np.array(x, float, ndmin=2)
+            radius = np.asarray(radius, float)
+        except (TypeError, ValueError):
+            raise ValueError(f"add_particles: x (n, 3) [m] and radius [m] must be numbers, got "
+                             f"x = {str(x)[:60]}, radius = {str(radius)[:60]}") from None
         if x.ndim != 2 or x.shape[1] != 3:
             raise ValueError(f"x must have shape (n, 3), got {x.shape}")
         n = x.shape[0]

@@ -228,6 +228,16 @@ def test_extreme_particle_values_name_the_parameter(kw, names):
         assert n in str(exc.value)
 
 
+def test_strings_where_numbers_belong_are_named():
+    with pytest.raises(ValueError, match=r"gravity must be 3 finite numbers \[m/s\^2\], got 'down'"):
+        dem.Simulation(gravity="down")
+    with pytest.raises(ValueError, match=r"add_particles: x \(n, 3\) \[m\] and radius \[m\] must be numbers, "
+                                         r"got x = \[\[0, 0, 0\]\], radius = 1e-3"):
+        _sim().add_particles([[0, 0, 0]], "1e-3", "glass")
+    with pytest.raises(ValueError, match=r"skin must be a number > 0 m, got '1e-4'"):
+        dem.Simulation(skin="1e-4")
+
+
 def test_impact_velocity_out_of_range_is_named():
     sim = _sim()
     sim.add_particles([[0, 0, 0.01]], 1e-3, "glass")
