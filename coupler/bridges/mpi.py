@@ -112,8 +112,11 @@ class MPIBridge(SolverBridge):
         rank = '"${OMPI_COMM_WORLD_RANK:-0}"'
         log = shlex.quote(str(self.case / "log.demfoamSolver.mpi.")) + rank
         pidfile = shlex.quote(str(self.case / ".demfoamSolver.mpi.")) + rank + ".pid"
-        script = (f"export {exports}; cd {shlex.quote(str(self.case))} && echo $$ > {pidfile}.tmp && "
-                  f"mv {pidfile}.tmp {pidfile} && exec {shlex.quote(str(exe))} "
+        # nothing before the exec may stop the script: a child that never reaches MPI_Init
+        # leaves MPI_Comm_spawn waiting forever
+        script = (f"export {exports}; cd {shlex.quote(str(self.case))}; "
+                  f"{{ echo $$ > {pidfile}.tmp && mv {pidfile}.tmp {pidfile}; }} 2>/dev/null; "
+                  f"exec {shlex.quote(str(exe))} "
                   f"-case {shlex.quote(str(self.case))} -bridge mpi{par} "
                   f"{' '.join(self._solver_args())} > {log} 2>&1")
         info = MPI.Info.Create()
@@ -130,11 +133,11 @@ class MPIBridge(SolverBridge):
         finally:
             info.Free()
         self._started = True
-        for r, f in enumerate(self._pidfiles):
+        for f in self._pidfiles:
             try:
                 self._track([int(f.read_text())])
             except (OSError, ValueError):
-                self._fail(f"solver rank {r} did not write its pid file {f}")
+                pass  # then the pid comes with the hello
         hellos = []
         status = MPI.Status()
         for r in range(self.nprocs_requested):
