@@ -10,9 +10,13 @@ A case holds the ordinary OpenFOAM dictionaries (0/, constant/, system/) and one
                    "region": {"lo": [..], "hi": [..]},              # [m] where the bed is built
                    "packing": "cubic" | "random",
                    "spacing_over_d": 1.0,                           # cubic: lattice spacing / d
-                   "solid_fraction": 0.3, "seed": 0},               # random: fill fraction
+                   "solid_fraction": 0.3, "seed": 0,                # random: fill fraction
+                   "n_particles": 10000},                           # optional count (particle_positions)
      "scene":     {a DEM scene without particles (dem/scene.py): gravity, materials,
-                   contacts, walls, periodic}}
+                   contacts, walls, periodic},
+     "settle":    {"time": 0.05},                                   # optional [s]: DEM alone, gas off
+     "inlet":     {"patch": "inlet", "schedule": [[0, 0], [0.01, 0.002]],   # optional [s, m/s]
+                   "interpolation": "step" | "linear", "direction": [0, 0, 1]}}  # coupler/inlet.py
 
 Changing ``particles.diameter`` is enough to run another particle size: the lattice spacing
 scales with it. ``coupling.dem_dt`` x ``coupling.coupling_interval`` must equal the fluid step;
@@ -21,7 +25,8 @@ two sides cannot disagree.
 
 Outputs: the fluid's time directories (and VTK/ from foamToVTK), ``dem/particles.pvd`` with a
 ``.vtp`` per fluid write time (same times), ``dem/restart_<time>.npz`` for restarts,
-``postProcessing/pressureDrop.dat`` (the solver's) and ``coupling_summary.json``.
+``postProcessing/pressureDrop.dat`` (the solver's) and ``coupling_summary.json`` (with the
+total and the frictional pressure drop, coupler/pressure.py).
 """
 from __future__ import annotations
 

@@ -122,13 +122,18 @@ class InletSchedule:
         out = np.where(inner, mid, np.where(k < 0, V[0], V[-1]))
         return float(out) if out.ndim == 0 else out
 
-    def foam_rows(self, dt: float):
+    def foam_rows(self, dt: float | None):
         """(times [s], U [m/s]) rows whose linear interpolation is the schedule at every fluid
         time k dt: each jump becomes two rows, dt/4 after the last fluid time before it and
-        dt/4 before the first one at or after it. Points must be at least dt apart."""
+        dt/4 before the first one at or after it. Points must be at least dt apart. dt = None:
+        the points as they are (no jump allowed: OpenFOAM refuses a time given twice)."""
+        T, V = self.knots()
+        if dt is None:
+            if np.any(np.diff(T) == 0):
+                raise ValueError(f"{self.name}.schedule has a jump: its table needs the fluid step")
+            return T.copy(), V.copy()
         if not (math.isfinite(dt) and dt > 0):
             raise ValueError(f"fluid step dt = {dt!r} must be finite and > 0 [s]")
-        T, V = self.knots()
         distinct = np.unique(T)
         gaps = np.diff(distinct)
         if gaps.size and gaps.min() < dt * (1 - 1e-9):
@@ -158,7 +163,7 @@ class InletSchedule:
             rows_t, rows_u = rows_t[1:], rows_u[1:]
         return np.asarray(rows_t), np.asarray(rows_u)
 
-    def foam_table(self, dt: float) -> str:
+    def foam_table(self, dt: float | None) -> str:
         """The table file's text: ``(time (Ux Uy Uz))`` rows, full precision."""
         times, values = self.foam_rows(dt)
         d = self.direction
@@ -172,7 +177,7 @@ class InletSchedule:
         return tuple(u * c for c in self.direction)
 
 
-def write_table(case, schedule: InletSchedule, dt: float) -> Path:
+def write_table(case, schedule: InletSchedule, dt: float | None) -> Path:
     """Write ``case/constant/inletVelocityTable`` atomically; returns the file."""
     path = Path(case) / INLET_TABLE
     tmp = path.with_name(path.name + ".tmp")

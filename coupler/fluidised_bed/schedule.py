@@ -3,7 +3,8 @@ down again, each held for a fixed time, joined by short linear ramps.
 
 The inlet patch of ``0/U`` carries the protocol as an OpenFOAM ``uniformFixedValue`` table
 (``tableFile``: ``constant/inletVelocityTable``), so the fluid solver follows it from its own
-dictionaries and the particle side needs no hook.
+dictionaries and the particle side needs no hook. The table and its evaluation are
+coupler.inlet's, the same as for a case's ``inlet`` schedule in coupling.json.
 Each step is held long enough for dP to settle; ``analysis.StepRecord.drift`` checks that
 afterwards for every step.
 """
@@ -14,6 +15,9 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+
+from .. import inlet
+from ..inlet import InletSchedule
 
 
 @dataclass(frozen=True)
@@ -69,8 +73,7 @@ class Schedule:
 
     def velocity(self, t):
         """Superficial inlet velocity at time(s) t [m/s], as the solver's table gives it."""
-        times, values = self.table()
-        return np.interp(np.asarray(t, dtype=float), times, values)
+        return self.inlet().velocity(t)
 
     def table(self):
         """(times [s], U [m/s]) of the piecewise-linear inlet table, starting from U = 0."""
@@ -87,22 +90,28 @@ class Schedule:
             values.append(step.U)
         return np.asarray(times), np.asarray(values)
 
-    def foam_table(self) -> str:
-        """The inlet table as OpenFOAM reads it from a ``tableFile``: a list of
-        ``(time [s] (0 0 U [m/s]))`` rows (vertical flow)."""
+    def inlet(self) -> InletSchedule:
+        """The protocol as the case's inlet schedule (coupler.inlet, shared with run_case):
+        linear between the table's points, a jump where a time repeats."""
         times, values = self.table()
-        rows = "\n".join(f"    ({t:.10g} (0 0 {u:.10g}))" for t, u in zip(times, values))
-        # hold the last value beyond the end so a solver step past t_end stays defined
-        rows += f"\n    ({self.t_end * 2.0 + 1.0:.10g} (0 0 {values[-1]:.10g}))"
-        return f"(\n{rows}\n)\n"
+        keep = np.ones(times.size, bool)
+        keep[1:] = (np.diff(times) != 0) | (np.diff(values) != 0)   # a repeated (t, U) is one point
+        return InletSchedule(times=tuple(times[keep]), values=tuple(values[keep]), interpolation="linear",
+                             name="protocol")
+
+    def foam_table(self, dt: float | None = None) -> str:
+        """The inlet table as OpenFOAM reads it from a ``tableFile``: ``(time [s] (0 0 U [m/s]))``
+        rows (vertical flow), exact to the fluid step dt [s] (needed when a step jumps)."""
+        return self.inlet().foam_table(dt)
 
 
-INLET_TABLE = Path("constant") / "inletVelocityTable"
+INLET_TABLE = inlet.INLET_TABLE
 
 
-def write_inlet_table(case_dir, schedule: Schedule) -> Path:
+def write_inlet_table(case_dir, schedule: Schedule, dt: float | None = None) -> Path:
     """Write the schedule to ``case_dir/constant/inletVelocityTable`` (atomically), the file
-    the inlet of ``0/U`` reads as its ``tableFile``; returns the file.
+    the inlet of ``0/U`` reads as its ``tableFile``; returns the file. dt: the fluid step [s]
+    (required when the protocol has jumps, ramp = 0).
 
     The table lives outside 0/U so that the solver's time directories carry only its name:
     written inline it is a list of lists, which ParaView's OpenFOAM reader cannot parse in a
@@ -113,9 +122,4 @@ def write_inlet_table(case_dir, schedule: Schedule) -> Path:
         raise ValueError(f"{u_file}: the inlet does not read constant/inletVelocityTable "
                          "(uniformValue tableFile; uniformValueCoeffs { file "
                          '"$FOAM_CASE/constant/inletVelocityTable"; })')
-    path = case_dir / INLET_TABLE
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text("// inlet velocity: (time [s] (Ux Uy Uz) [m/s]), written by "
-                   "coupler.fluidised_bed.schedule\n" + schedule.foam_table())
-    tmp.replace(path)
-    return path
+    return inlet.write_table(case_dir, schedule.inlet(), dt)
