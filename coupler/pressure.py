@@ -45,7 +45,8 @@ def patch_centroid(case, patch: str) -> np.ndarray:
     text = (base / "boundary").read_text(errors="replace")
     m = re.search(r"(?:^|\s)" + re.escape(patch) + r"\s*\{([^}]*)\}", text)
     if m is None:
-        raise ValueError(f"{base / 'boundary'}: no patch {patch!r}")
+        names = re.findall(r"^\s*([A-Za-z_][\w.:-]*)\s*\{", text, re.M)
+        raise ValueError(f"{base / 'boundary'}: no patch {patch!r} (patches: {', '.join(n for n in names if n != 'FoamFile')})")
     n_faces = int(re.search(r"nFaces\s+(\d+)", m.group(1)).group(1))
     start = int(re.search(r"startFace\s+(\d+)", m.group(1)).group(1))
     mesh = PolyMesh.read(case)
@@ -66,7 +67,13 @@ def case_gas_column_weight(case) -> dict:
     g_text = get_entry(case / "constant" / "g", "value", "(0 0 -9.81)")
     gravity = [float(v) for v in g_text.strip("()").split()]
     cp = case / "constant" / "couplingProperties"
-    x_in = patch_centroid(case, get_entry(cp, "inletPatch", "inlet"))
-    x_out = patch_centroid(case, get_entry(cp, "outletPatch", "outlet"))
+    x = {}
+    for key, default in (("inletPatch", "inlet"), ("outletPatch", "outlet")):
+        name = get_entry(cp, key, default)
+        try:
+            x[key] = patch_centroid(case, name)
+        except ValueError as exc:
+            raise ValueError(f"{cp}: {key} {name}: {exc}") from None
+    x_in, x_out = x["inletPatch"], x["outletPatch"]
     return {"weight_Pa": gas_column_weight(rho, gravity, x_in, x_out), "rho_f": rho, "gravity": gravity,
             "inlet_centroid": x_in.tolist(), "outlet_centroid": x_out.tolist()}
