@@ -424,7 +424,7 @@ def setup_inlet(case, cfg: dict, s: CouplingSettings, t0: float = 0.0, out=sys.s
     if cfg.get("inlet") is None:
         return None
     case = Path(case)
-    sched = InletSchedule.from_config(cfg["inlet"])
+    sched = InletSchedule.from_config(cfg["inlet"], name=f"{case / 'coupling.json'}: inlet")
     table = write_table(case, sched, s.fluid_dt)
     procs = sorted(case.glob("processor[0-9]*"))
     for root in [case] + procs:
