@@ -138,8 +138,8 @@ class InletSchedule:
         gaps = np.diff(distinct)
         if gaps.size and gaps.min() < dt * (1 - 1e-9):
             i = int(np.argmin(gaps))
-            raise ValueError(f"{self.name}.schedule: times {distinct[i]!r} and {distinct[i + 1]!r} s are closer "
-                             f"than the fluid step {dt!r} s, which cannot resolve them")
+            raise ValueError(f"{self.name}.schedule: times {float(distinct[i])!r} and {float(distinct[i + 1])!r} s "
+                             f"are closer than the fluid step {float(dt)!r} s, which cannot resolve them")
 
         def line(j0, j1, at):  # the segment between knots j0, j1 (constant if they coincide)
             if j0 < 0 or j1 >= T.size or T[j1] == T[j0]:
