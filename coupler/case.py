@@ -321,7 +321,8 @@ def discard_after(case, t0: float, out=None) -> None:
     run's files."""
     case = Path(case)
     moved = []
-    for root in _fluid_roots(case):
+    roots = _fluid_roots(case)
+    for root in roots + ([case] if case not in roots else []):  # with reconstructed times
         for p in root.iterdir():
             if p.is_dir() and re.fullmatch(r"[0-9.eE+-]+", p.name):
                 try:
