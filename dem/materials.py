@@ -6,10 +6,11 @@ import numbers
 from dataclasses import dataclass, field
 
 # Ranges outside which no contact law here means anything (and the time-step estimates
-# overflow): diamond is 1.2e12 Pa; the tiny lower E leaves room for the verification's
-# contact-free particles, whose E is chosen so that any dt passes; the density bound (a
-# neutron star's) for the 1e12-times heavier spheres that prescribe a motion there.
-E_RANGE = (1e-12, 1e13)             # [Pa]
+# overflow): diamond is 1.2e12 Pa and "rigid" walls are given 1e25 Pa; the tiny lower E
+# leaves room for the verification's contact-free particles, whose E is chosen so that any
+# dt passes; the density bound (a neutron star's) for the 1e12-times heavier spheres that
+# prescribe a motion there.
+E_RANGE = (1e-12, 1e30)             # [Pa]
 DENSITY_RANGE = (1e-2, 1e18)        # [kg/m^3]
 FRICTION_MAX = 100.0                # [-]
 # names read by a law's derive hook or by the advisor without being a declared law parameter
@@ -49,7 +50,7 @@ class Material:
     """A particle or wall material.
 
     name: key used by particles, walls and ``set_contact``;
-    E [Pa] in [1e-12, 1e13] Young's modulus; nu [-] in (-1, 0.5) Poisson's ratio; density
+    E [Pa] in [1e-12, 1e30] Young's modulus; nu [-] in (-1, 0.5) Poisson's ratio; density
     [kg/m^3] in [0.01, 1e18]; friction [-] in [0, 100] sliding friction coefficient;
     restitution [-] in (0, 1] or None; extra: named parameters read by contact laws (e.g.
     ``yield_pressure`` [Pa], ``interface_energy`` [J/m^2]); a name no law reads is an error

@@ -75,7 +75,7 @@ def test_unknown_keys_are_named_with_the_allowed_ones(tmp_path, path, value, nam
     ("particles.diameter", "5e-5", ['particles.diameter = "5e-5"', "not a string"]),
     ("particles.region.lo", [0, 0], ["particles.region.lo = [0, 0]", "list of 3 numbers"]),
     ("scene.materials.0.E", "1e6", ['scene.materials[0].E = "1e6"', "[Pa], not a string"]),
-    ("scene.materials.0.E", 1e300, ["scene.materials[0].E = 1e+300", "<= 1e+13 [Pa]"]),
+    ("scene.materials.0.E", 1e300, ["scene.materials[0].E = 1e+300", "<= 1e+30 [Pa]"]),
     ("scene.materials.0.density", 1e300, ["scene.materials[0].density = 1e+300", "<= 1e+18 [kg/m^3]"]),
     ("scene.materials.0.restitution", 1.5, ["scene.materials[0].restitution = 1.5", "<= 1"]),
     ("scene.walls.0.type", "cylinder", ['scene.walls[0].type = "cylinder"', "plane, box"]),
@@ -184,7 +184,7 @@ def _mat(**kw):
 
 @pytest.mark.parametrize("kw, names", [
     ({"frcition": 0.3}, ["glass: unknown material parameter 'frcition'", "yield_pressure"]),
-    ({"E": 1e300}, ["glass: E must be > 0, within [1e-12, 1e+13] Pa, got 1e+300"]),
+    ({"E": 1e300}, ["glass: E must be > 0, within [1e-12, 1e+30] Pa, got 1e+300"]),
     ({"E": "1e6"}, ["glass: E [Pa] must be a number, got '1e6'"]),
     ({"density": 1e300}, ["glass: density must be > 0, within [0.01, 1e+18] kg/m^3"]),
     ({"density": math.inf}, ["glass: density [kg/m^3] must be finite"]),
