@@ -55,6 +55,7 @@ def particle_positions(spec: dict) -> tuple[np.ndarray, float]:
     computed (region.hi[2] is then the highest it may reach). The fill reaches a solid
     fraction of dem.insertion.RANDOM_FILL_MAX_FRACTION (0.50)."""
     from dem import insertion
+    from dem.state import check_memory
 
     d = float(spec["diameter"])
     if not (d > 0 and math.isfinite(d)):
@@ -77,6 +78,7 @@ def particle_positions(spec: dict) -> tuple[np.ndarray, float]:
         n = np.floor((hi - lo) / s + 1e-9).astype(int)
         if np.any(n < 1):
             raise ValueError("particles.region holds no lattice point")
+        check_memory(n_want if n_want is not None else int(np.prod(n.astype(float))), "particles (cubic lattice)")
         axes = [lo[a] + (hi[a] - lo[a] - n[a] * s) / 2 + s * (np.arange(n[a]) + 0.5) for a in range(3)]
         g = np.meshgrid(*axes, indexing="ij")
         x = np.stack([c.ravel(order="F") for c in g], axis=1)
@@ -119,6 +121,7 @@ def particle_positions(spec: dict) -> tuple[np.ndarray, float]:
             n = int(phi * np.prod(hi - lo) / v_p)
             if n < 1:
                 raise ValueError(f"particles.solid_fraction = {phi} of the region is less than one particle")
+        check_memory(n, "particles (random fill)")
         x = insertion.random_fill(lo, hi, n, 0.5 * d, seed=int(spec.get("seed", 0)))
     else:
         raise ValueError(f"particles.packing {kind!r} unknown; allowed: cubic, random")

@@ -6,8 +6,8 @@ checks). To add an entry to either file, add its rule here: a key not listed is 
 """
 from __future__ import annotations
 
-from dem.schema import (Any, Block, Bool, Int, ListOf, Nullable, Num, SettingsError, Spec, Str, Vec,
-                        check_scene, load_json, show)
+from dem.schema import (RADIUS_RANGE, Any, Block, Bool, Int, ListOf, Nullable, Num, SettingsError, Spec, Str,
+                        Vec, check_scene, load_json, show)
 
 from . import voidfraction as vf
 from .drag import DRAG_LAWS
@@ -45,7 +45,8 @@ def coupling_block(fields=None) -> Block:
 def particles_block() -> Block:
     region = Block({"lo": Vec(unit="m"), "hi": Vec(unit="m")},
                    required={"lo": "required: the lower corner [m]", "hi": "required: the upper corner [m]"})
-    return Block({"material": Str(), "diameter": Num(gt=0.0, unit="m"), "region": region,
+    return Block({"material": Str(), "region": region,
+                  "diameter": Num(ge=2 * RADIUS_RANGE[0], le=2 * RADIUS_RANGE[1], unit="m"),
                   "packing": Str(("cubic", "random")), "spacing_over_d": Num(ge=1.0),
                   "solid_fraction": Num(gt=0.0, lt=1.0), "n_particles": Int(ge=1), "seed": Int(ge=0)},
                  required={"diameter": "required: the particle diameter [m]",

@@ -17,6 +17,10 @@ import numbers
 from pathlib import Path
 
 
+#: particle radii the engine accepts [m] (below: no meaningful contact or drag; above: not DEM)
+RADIUS_RANGE = (1e-9, 1e3)
+
+
 class SettingsError(ValueError):
     """A settings entry that breaks its rule (the message names file, entry and rule)."""
 

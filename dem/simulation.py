@@ -31,6 +31,7 @@ from dem.contact.registry import SLOTS, get_preset
 from dem.kernels import integrate as kint
 from dem.kernels import neighbours as knb
 from dem.materials import Material, effective_modulus, law_parameter_names
+from dem.schema import RADIUS_RANGE
 from dem.state import FIELDS, State, StateError, check_memory
 from dem.timestep import hertz_contact_time, rayleigh_time
 from dem.walls import PlaneWall, box_walls
@@ -38,7 +39,6 @@ from dem.walls import PlaneWall, box_walls
 MIN_STEPS_PER_CONTACT = 20
 # accepted particle radii [m] and speeds [m/s]: outside them masses underflow or the contact
 # time estimates overflow, and no contact law here applies
-RADIUS_RANGE = (1e-9, 1e3)
 MAX_SPEED = 1e4
 # a contact overlap above this fraction of the smaller radius is warned about (once per
 # simulation): Hertz theory assumes overlaps small against the radius
