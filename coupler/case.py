@@ -634,6 +634,13 @@ def main(argv=None) -> int:
         print(f"[run_case] stopped by {sig}: the solver was stopped; continue with --restart", file=sys.stderr,
               flush=True)
         return 143 if sig == "SIGTERM" else 130
+    except (ValueError, RuntimeError, OSError, MemoryError) as exc:
+        # a user's mistake or a failed partner: the message names the entry; the traceback only
+        # helps a developer (DEMFOAM_DEBUG=1 shows it)
+        if os.environ.get("DEMFOAM_DEBUG"):
+            raise
+        print(f"[run_case] error: {type(exc).__name__}: {exc}", file=sys.stderr, flush=True)
+        return 1
     if not a.no_post:
         summary["post"] = post_process(a.case, summary["nprocs"])
         (Path(a.case) / "coupling_summary.json").write_text(json.dumps(summary, indent=1))
