@@ -75,7 +75,8 @@ def test_restiffened_bed_keeps_its_packing():
     stiffnesses share the fixed-bed line."""
     settings = load_settings("quick", overrides={
         "stiffness": {"E_run": 3e5, "E_pack": 1e5}, "packing": {"resettle_time": 0.004}})
-    soft = packing.build_simulation(settings, E=packing.packing_modulus(settings))
+    E_pack = packing.packing_modulus(settings)
+    soft = packing.build_simulation(settings, E=E_pack, dt=packing.settle_timestep(settings, E_pack))
     assert soft.materials[0].E == 1e5
     packing.settle(soft, settings)
     stiff = packing.restiffen(soft, settings)

@@ -31,22 +31,42 @@ def rayleigh_time(E: float, nu: float, density: float, radius: float) -> float:
     return math.pi * radius * math.sqrt(density / G) / (0.1631 * nu + 0.8766)
 
 
-def dem_timestep(settings, E: float | None = None) -> float:
+def dem_timestep(settings, E: float | None = None, impact_velocity: float | None = None) -> float:
     """DEM step [s] at Young's modulus E [Pa] (default the run's, stiffness.E_run): the Hertz
-    contact time at the design impact speed over the wanted number of steps per contact, and
-    never above 0.2 Rayleigh times."""
+    contact time at the impact speed [m/s] (default the design one, dem.impact_velocity) over
+    the wanted number of steps per contact, and never above 0.2 Rayleigh times."""
     p = settings.raw["particles"]
     E = settings.raw["stiffness"]["E_run"] if E is None else E
     d = settings.raw["dem"]
     r = 0.5 * p["diameter"]
-    t_c = hertz_contact_time(E, p["nu"], p["density"], r, d["impact_velocity"])
+    v = d["impact_velocity"] if impact_velocity is None else max(impact_velocity, d["impact_velocity"])
+    t_c = hertz_contact_time(E, p["nu"], p["density"], r, v)
     return min(t_c / d["dt_steps_per_contact"], 0.2 * rayleigh_time(E, p["nu"], p["density"], r))
 
 
-def build_simulation(settings, x=None, E: float | None = None):
+def fill_height(settings) -> float:
+    """Height [m] of the random fill's region above the distributor (centres r inside it)."""
+    p, pk = settings.raw["particles"], settings.raw["packing"]
+    r = 0.5 * p["diameter"]
+    Lx, Ly, _ = settings.column
+    inner_area = (Lx - 2 * r) * (Ly - 2 * r)
+    return settings.n_particles * settings.props.particle_volume / (inner_area * pk["fill_solid_fraction"]) + 2 * r
+
+
+def settle_timestep(settings, E: float | None = None) -> float:
+    """DEM step [s] of the fall of the random fill at Young's modulus E [Pa]: the top layer
+    lands at up to sqrt(2 g h_fill), several times the design impact speed the fluidised run
+    is stepped for (dem.impact_velocity), so the fall gets its own, shorter step. A quarter
+    more for a particle bouncing up into one still falling (without it the quick variant's
+    fall came to 20.1 steps per contact)."""
+    v_fall = math.sqrt(2.0 * settings.props.g * fill_height(settings))
+    return dem_timestep(settings, E, impact_velocity=1.25 * v_fall)
+
+
+def build_simulation(settings, x=None, E: float | None = None, dt: float | None = None):
     """A dem.Simulation of the column: materials at Young's modulus E [Pa] (default the run's,
     stiffness.E_run), walls, particles at x (ndarray(float, shape=(n,3)) [m]) or, with x None,
-    a seeded random loose fill."""
+    a seeded random loose fill; time step dt [s] (default :func:`dem_timestep` at E)."""
     import dem
 
     p, w = settings.raw["particles"], settings.raw["walls"]
@@ -69,7 +89,7 @@ def build_simulation(settings, x=None, E: float | None = None):
     if x is None:
         x = random_fill_positions(settings)
     sim.add_particles(x=np.asarray(x, dtype=float), radius=np.full(len(x), r), material="glass")
-    sim.dt = dem_timestep(settings, E_run)
+    sim.dt = dem_timestep(settings, E_run) if dt is None else dt
     return sim
 
 
@@ -80,10 +100,12 @@ def packing_modulus(settings) -> float:
 
 
 def restiffen(sim, settings):
-    """The packed bed of `sim` carried over to the run's stiffness E_run: a new simulation at
-    E_run holding the same particles at the same places, at rest (particle ids 0..n-1 follow
-    `sim`'s rows), released for ``packing.resettle_time`` [s] with velocity quenches every
-    ``packing.quench_interval`` [s].
+    """The packed bed of `sim` carried over to the run's stiffness E_run and time step: a new
+    simulation at E_run holding the same particles at the same places, at rest (particle ids
+    0..n-1 follow `sim`'s rows), released for ``packing.resettle_time`` [s] with velocity
+    quenches every ``packing.quench_interval`` [s]. Also after a fall stepped at
+    :func:`settle_timestep`: a new simulation, because the old one's contacts keep the
+    contact time of their impact, which the run's step no longer resolves.
 
     It carries the geometry, not an equilibrium: the soft bed's overlaps, now stiffer, push
     outwards and friction (particles and walls) holds most of that back, so a bed carried
@@ -120,8 +142,7 @@ def random_fill_positions(settings):
     if not 0.0 < phi <= 0.4:
         raise ValueError(f"packing.fill_solid_fraction must lie in (0, 0.4] for a random fill, got {phi!r}")
     # random_fill keeps centres r inside its box: the fill fraction refers to that region
-    inner_area = (Lx - 2 * r) * (Ly - 2 * r)
-    h_fill = settings.n_particles * settings.props.particle_volume / (inner_area * phi) + 2 * r
+    h_fill = fill_height(settings)
     z0 = settings.floor
     if z0 + h_fill > Lz:
         raise ValueError(f"{settings.n_particles} particles at fill fraction {phi} need {h_fill:.4g} m "
@@ -133,7 +154,8 @@ def random_fill_positions(settings):
 
 
 def settle(sim, settings) -> dict:
-    """Run the bed under gravity until it is at rest; returns {"steps", "time", "ke_per_particle"}.
+    """Run the bed under gravity until it is at rest; returns {"steps", "time", "dt",
+    "quenches", "ke_per_particle"}.
 
     The fall ends with velocity quenches: over the last `quench_time` [s] of `settle_time`
     the particle velocities and spins are set to zero every `quench_interval` [s], so that
@@ -159,7 +181,7 @@ def settle(sim, settings) -> dict:
         sim.run(k_quench)
         steps += k_quench
     n = len(sim.state.radius)
-    return {"steps": int(steps), "time": float(steps * sim.dt), "quenches": n_quench,
+    return {"steps": int(steps), "time": float(steps * sim.dt), "dt": float(sim.dt), "quenches": n_quench,
             "ke_per_particle": float(sim.kinetic_energy() / n)}
 
 

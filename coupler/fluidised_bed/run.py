@@ -78,17 +78,21 @@ def run_bed(settings, out_dir, bridge: str | None = None, log=print, render: boo
     wall0 = time.perf_counter()
     try:
         # --- the packing: random fill, settle with no gas, measure
+        E_pack = packing.packing_modulus(settings) if start_sim is None else settings.raw["stiffness"]["E_run"]
+        # the fall of a fresh fill is stepped finer than the run (faster impacts)
         sim = start_sim if start_sim is not None else packing.build_simulation(
-            settings, E=packing.packing_modulus(settings))
+            settings, E=E_pack, dt=packing.settle_timestep(settings, E_pack))
+        dt_run = packing.dem_timestep(settings)
         log(f"[fluidised-bed] {settings.variant}: {settings.n_particles} particles, column "
             f"{' x '.join(f'{v * 1e3:g}' for v in settings.column)} mm, cells {settings.cells}, "
-            f"E_run = {settings.raw['stiffness']['E_run']:g} Pa, dt = {sim.dt:.4g} s")
+            f"E_run = {settings.raw['stiffness']['E_run']:g} Pa, dt = {dt_run:.4g} s"
+            + (f" (settling: {sim.dt:.4g} s)" if sim.dt != dt_run else ""))
         settle_info = packing.settle(sim, settings)
         settle_clock = float(sim.stats.time)
-        E_pack = packing.packing_modulus(settings) if start_sim is None else settings.raw["stiffness"]["E_run"]
-        if E_pack != settings.raw["stiffness"]["E_run"]:
+        if E_pack != settings.raw["stiffness"]["E_run"] or sim.dt != dt_run:
             sim = packing.restiffen(sim, settings)
-            log(f"[fluidised-bed] packed at E = {E_pack:g} Pa, carried over to E_run")
+            log(f"[fluidised-bed] packed at E = {E_pack:g} Pa, dt = {settle_info['dt']:.4g} s; "
+                f"carried over to E_run and dt = {sim.dt:.4g} s")
         pack = packing.measure_packing(sim, settings).as_dict()
         pack.update({"settle_" + k: v for k, v in settle_info.items()})
         pack["settle_total_time"] = settle_clock

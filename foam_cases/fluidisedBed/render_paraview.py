@@ -380,11 +380,11 @@ def main(argv=None):
     colour = _array(parts_mm, "POINTS", "colour", t) if n_particles else None
     r_mm = _array(parts_mm, "POINTS", "r_mm", t) if n_particles else None
     x0, x1, y0, y1, z0, z1 = (b * MM for b in bounds)
-    # frame the bed: from the inlet to a third of the bed's height above its highest particle
+    # frame the bed: from the inlet to a little above its highest particle
     z_top = z1
     if n_particles:
         top = float(np.max(_points(parts_mm, t)[:, 2] + r_mm))
-        z_top = min(z1, top + max(0.3 * (top - z0), 4.0 * float(np.max(r_mm))))
+        z_top = min(z1, top + max(0.15 * (top - z0), 4.0 * float(np.max(r_mm))))
     box = [x0, x1, z0, z_top]
 
     n_panels = 3 if has_u else 2
@@ -446,7 +446,7 @@ def main(argv=None):
         u_range = _range(_array(cut, "CELLS", "Uz_mm_s", t))
         vu = views[2]
         panels.colour(Show(cut, vu), vu, "CELLS", "Uz_mm_s", "Turbo", u_range, "U_z [mm/s]")
-        panels.label(vu, f"vertical gas velocity U_z{sep}(interstitial), {where}")
+        panels.label(vu, f"vertical gas velocity U_z (interstitial){sep}{where}")
         panels.axes(vu)
 
     panels.save(args.out, t)
