@@ -8,10 +8,16 @@ One coupling step k (t_{k-1} -> t_k, dt_f = coupling_interval x dt_DEM, both che
    ``sim.state.external_force``;
 2. the DEM advances ``coupling_interval`` steps (skipped for a frozen bed);
 3. particle fields of t_k: eps from the new positions; Ksl, Us, f from the same beta_i and u_i
-   the particles felt and their velocity at t_k (so the drag summed over the particles,
-   ``sim.drag_force()``, equals the exchange summed over the cells to rounding);
+   the particles felt and the drag impulse the engine accumulated over the interval
+   (``sim.drag_impulse()``), each particle's share divided among cells with the void-fraction
+   weights: at the fluid velocity of t_{k-1} the exchange summed over the cells equals the
+   particles' mean drag over the interval to rounding (coupler/exchange.py);
 4. one ``bridge.exchange(k, fields)``: the solver advances t_{k-1} -> t_k and returns the fluid
-   at t_k.
+   at t_k. Its implicit Ksl term acts at u_k, so it applied Ksl (u_k - u_{k-1}) less than the
+   drag took; that residual is given to each particle's impulse account (with the opposite
+   sign, shared by beta and weight) and so reaches the fluid in the next interval. The account
+   of each interval, fluid applied (from the returned U) + particles' drag impulse + still
+   owed - owed before, is zero to rounding (``last_interval_balance``).
 
 Step 0 is the handshake: the fields of t_0 (with the initial fluid velocity of 0/U) in, the
 initial fluid out. Any failure (BridgeError from a dead or NaN-producing solver, a DEM error)
@@ -238,6 +244,12 @@ class CoupledRun:
         self.last_vf = None
         self.last_exchange = None
         self.last_balance = 0.0
+        self.last_interval_balance = 0.0      # the interval's momentum account, relative
+        self.last_fluid_shortfall = 0.0       # |fluid applied + drag impulse| / |drag impulse|
+        self.last_owed = 0.0                  # |momentum still owed to the fluid| / |drag impulse|
+        self.last_drag_impulse = None         # (n,3) [N s] the particles' drag impulse of the interval
+        self.momentum_to_fluid = np.zeros(3)  # [N s] summed over the run: what the solver applied
+        self.momentum_from_drag = np.zeros(3)  # [N s] minus the particles' drag impulse, summed
         self._cell_of_pid = None
         self.cell_warning = check_cell_size(mesh, sim.state.radius, settings.smoothing_length)
 
@@ -281,8 +293,9 @@ class CoupledRun:
         self._u_cell = np.asarray(u_cell, float)
         return pf
 
-    def _particle_fields(self):
-        """eps, Ksl, Us, f of the current particle state, with the drag the particles feel."""
+    def _particle_fields(self, interval: bool = True):
+        """eps, Ksl, Us, f of the current particle state, with the drag the particles took over
+        the interval (``interval``; at the handshake: their drag now)."""
         st = self.sim.state
         x, v, d = self._state()
         cells = self._locate(x)
@@ -294,11 +307,71 @@ class CoupledRun:
         t = time.perf_counter()
         beta = np.asarray(st.drag_beta, float)
         up = np.asarray(st.u_fluid, float)
-        ex = exchange_fields(self.mesh.cell_volumes, cells, beta, v, up, self._u_cell)
+        fbar = None
+        if interval:
+            dt_f = self.s.fluid_dt
+            if self.s.frozen:  # held particles: the drag is constant over the interval
+                self.sim.set_drag_impulse(self.sim.drag_impulse() + dt_f * beta[:, None] * (up - v))
+            acc = self.sim.drag_impulse()
+            self.last_drag_impulse = acc - self._owed_now()
+            fbar = acc / dt_f
+        L = self.s.smoothing_length
+        spread = (lambda q: vf.smooth(self.mesh, q, L)) if L > 0 else None
+        ex = exchange_fields(self.mesh.cell_volumes, cells, beta, v, up, self._u_cell,
+                             weights=res.weights, mean_drag=fbar, spread=spread)
         self.last_exchange = ex
+        self._weights = res.weights
         self.last_balance = momentum_balance(ex, self.mesh.cell_volumes, self._u_cell,
-                                             beta[:, None] * (up - v))
+                                             beta[:, None] * (up - v) if fbar is None else fbar)
         return res.eps, ex, time.perf_counter() - t
+
+    def _settle_account(self, ex, u_new):
+        """After the solver's step: what it applied (at u_new, the returned U) against the
+        particles' drag impulse; the implicit residual becomes the particles' next impulse
+        account, each particle's share w_ic beta_i of the cell's, so the fluid receives it in
+        the next interval. With smoothing the residual is gathered with the smoothing's adjoint
+        (smooth(g V) / V), which keeps the shares' sum equal to the cells' residual."""
+        dt_f = self.s.fluid_dt
+        vol = np.asarray(self.mesh.cell_volumes, float)
+        du = np.asarray(u_new, float) - self._u_cell
+        L = self.s.smoothing_length
+        if L > 0:
+            du = np.stack([vf.smooth(self.mesh, du[:, a] * vol, L) / vol for a in range(3)], axis=1)
+        w = self._weights
+        beta = np.asarray(self.sim.state.drag_beta, float)
+        share = (w.w * beta[w.rows])[:, None] * du[w.cells]
+        owed_i = np.stack([np.bincount(w.rows, share[:, a], w.n_particles) for a in range(3)], axis=1) * dt_f
+        applied = ex.source(vol, u_new) * dt_f
+        drag = self.last_drag_impulse.sum(axis=0)
+        owed_in = -self._owed_now().sum(axis=0)
+        owed_out = owed_i.sum(axis=0)
+        scale = float(np.sum(np.linalg.norm(self.last_drag_impulse, axis=1)))
+        scale = scale if scale > 0 else 1.0
+        self.last_interval_balance = float(np.linalg.norm(applied + drag + owed_out - owed_in)) / scale
+        self.last_fluid_shortfall = float(np.linalg.norm(applied + drag)) / scale
+        self.last_owed = float(np.linalg.norm(owed_out)) / scale
+        self.momentum_to_fluid += applied
+        self.momentum_from_drag -= drag
+        self._keep_owed(-owed_i)
+        self.sim.set_drag_impulse(-owed_i)
+
+    def _keep_owed(self, imp):
+        """Remember the impulse account set for the interval by persistent id (the engine
+        reorders rows at neighbour rebuilds)."""
+        st = self.sim.state
+        self._owed_pid = (st.pid.copy(), np.array(imp, float))
+
+    def _owed_now(self) -> np.ndarray:
+        """The account set at the start of the interval, in the current row order."""
+        st = self.sim.state
+        pid, imp = self._owed_pid
+        out = np.zeros((st.n, 3))
+        if pid.size:
+            inv = np.full(int(max(pid.max(), st.pid.max() if st.n else 0)) + 1, -1, np.int64)
+            inv[pid] = np.arange(pid.size)
+            k = inv[st.pid]
+            out[k >= 0] = imp[k[k >= 0]]
+        return out
 
     # -- the loop ------------------------------------------------------------------------
     def handshake(self):
@@ -308,7 +381,9 @@ class CoupledRun:
         eps0 = vf.compute(self.mesh, self.sim.state.x, self.sim.state.radius, self.s.void_fraction,
                           eps_min=self.s.eps_min, smoothing_length=self.s.smoothing_length).eps
         self._set_particle_forces(self.u0, zero, None, eps0)
-        eps, ex, _ = self._particle_fields()
+        # a restart carries the momentum still owed to the fluid in the particles' impulse
+        self._keep_owed(self.sim.drag_impulse())
+        eps, ex, _ = self._particle_fields(interval=False)
         self.fluid = self.bridge.exchange(0, ex.as_bridge_fields(eps))
         self.fluid_eps = eps
         self.step = 1
@@ -327,6 +402,8 @@ class CoupledRun:
         t3 = time.perf_counter()
         self.fluid = self.bridge.exchange(self.step, ex.as_bridge_fields(eps))
         t4 = time.perf_counter()
+        self._settle_account(ex, self.fluid["U"])
+        t_ex += time.perf_counter() - t4
         self.fluid_eps = eps
         tm = self.timings
         tm.dem += t2 - t1

@@ -1,20 +1,32 @@
 """Momentum-exchange cell fields from the per-particle drag coefficients beta_i.
 
 The fluid's momentum source is -Ksl (u - Us) + f (the solver treats the Ksl part implicitly).
-With the particles of cell c (the cell of their centre), V_c its volume, u_c the cell's fluid
-velocity and u_i the fluid velocity the particle's drag used (interpolated or cell value):
+Each particle's drag is divided among cells with the void-fraction model's weights w_ic
+(coupler/voidfraction.ParticleWeights: the share of its volume in cell c, sum_c w_ic = 1), so
+the momentum goes where the particle's volume goes. With V_c the cell volume, u_c the cell's
+fluid velocity the particles' drag was evaluated with (the fluid of the start of the interval),
+u_i the fluid velocity at particle i (interpolated or cell value) and Fbar_i the particle's
+mean drag over the coupling interval (its drag impulse J_i / dt_f; beta_i (u_i - v_i) when
+there is no interval):
 
-    Ksl_c = sum_i beta_i / V_c                              [kg m^-3 s^-1]
-    Us_c  = sum_i beta_i v_i / sum_i beta_i                 [m/s]   (0 where sum beta = 0)
-    f_c   = (-sum_i beta_i (u_i - u_c) - sum_i R_i) / V_c   [N m^-3]
+    Ksl_c       = sum_i w_ic beta_i / V_c                                 [kg m^-3 s^-1]
+    Ksl_c Us_c  = sum_i w_ic (beta_i u_i - Fbar_i) / V_c                  (Us = 0 where Ksl = 0)
+    f_c         = (-sum_i w_ic beta_i (u_i - u_c) - sum_i w_ic R_i) / V_c [N m^-3]
 
-R_i is any non-drag force on the particle whose reaction the solver does not already hold
-(ParticleForces.reaction). Then sum_c V_c (-Ksl_c (u_c - Us_c) + f_c) = -sum_i (F_drag,i + R_i)
-exactly up to rounding: momentum leaves the particles and enters the fluid in equal amounts,
-whatever the interpolation. The coefficients are the same beta_i the particles use, never
-|sum F| / |u - Us|.
+(with Fbar_i = beta_i (u_i - v_i), Us_c is the beta-weighted particle velocity; in a cell where
+sum beta = 0 the Us numerator goes to f instead). R_i is any
+non-drag force on the particle whose reaction the solver does not already hold
+(ParticleForces.reaction). Then sum_c V_c (-Ksl_c (u_c - Us_c) + f_c) = -sum_i (Fbar_i + R_i)
+to rounding, whatever the interpolation: at the fluid velocity the particles felt, the fluid
+receives exactly the momentum the particles' drag took over the interval.
 
-Sums run sequentially in particle order (np.bincount): deterministic, no races.
+The solver evaluates -Ksl (u - Us) implicitly at the new velocity u_k, so over the interval
+it applies V_c Ksl_c (u_k - u_c) dt_f less than that (the "implicit residual"). The coupled run
+(coupler/coupling.py) hands that residual to the fluid in the next interval through f
+(:func:`implicit_residual`), so no momentum is lost: what the fluid was given plus what is
+still owed equals what the particles' drag took, to rounding, in every interval.
+
+Sums run sequentially in entry order (np.bincount): deterministic, no races.
 """
 from __future__ import annotations
 
@@ -36,40 +48,84 @@ class ExchangeFields:
     def as_bridge_fields(self, eps) -> dict:
         return {"eps": np.asarray(eps, float), "Ksl": self.Ksl, "Us": self.Us, "f": self.f}
 
+    def source(self, cell_volumes, u_cell) -> np.ndarray:
+        """sum_c V_c (-Ksl_c (u_c - Us_c) + f_c) (3,) [N]: the force on the fluid at the cell
+        velocity u_cell (n_cells,3) [m/s]."""
+        vol = np.asarray(cell_volumes, float)
+        u = np.asarray(u_cell, float)
+        return np.sum(vol[:, None] * (-self.Ksl[:, None] * (u - self.Us) + self.f), axis=0)
 
-def exchange_fields(cell_volumes, cells, beta, v, u_particle, u_cell, reaction=None) -> ExchangeFields:
+
+def exchange_fields(cell_volumes, cells, beta, v, u_particle, u_cell, reaction=None, weights=None,
+                    mean_drag=None, spread=None) -> ExchangeFields:
     """Cell fields from particles. cell_volumes (n_cells,) [m^3]; cells (n,) int (-1 outside);
     beta (n,) [kg/s] >= 0; v, u_particle (n,3) [m/s]; u_cell (n_cells,3) [m/s];
-    reaction (n,3) [N] or None."""
+    reaction (n,3) [N] or None; weights: coupler.voidfraction.ParticleWeights (None: all of
+    a particle in its centre cell ``cells``); mean_drag (n,3) [N]: the particles' mean drag
+    over the interval (None: beta (u_particle - v)); spread: a function that redistributes an
+    extensive cell quantity (n_cells,) conserving its sum (the void fraction's smoothing), or
+    None."""
     vol = np.asarray(cell_volumes, float)
     nc = vol.shape[0]
-    cells = np.asarray(cells, np.int64)
     beta = np.asarray(beta, float)
     if np.any(~np.isfinite(beta)) or np.any(beta < 0):
         raise ValueError("drag coefficients beta must be finite and >= 0 [kg/s]")
     v = np.asarray(v, float).reshape(-1, 3)
     up = np.asarray(u_particle, float).reshape(-1, 3)
     uc = np.asarray(u_cell, float).reshape(nc, 3)
-    inside = cells >= 0
-    c, b = cells[inside], beta[inside]
-    sb = np.bincount(c, b, nc)
-    sbv = np.stack([np.bincount(c, b * v[inside, a], nc) for a in range(3)], axis=1)
-    rem = b[:, None] * (up[inside] - uc[c])
+    if weights is None:
+        cells = np.asarray(cells, np.int64)
+        r = np.flatnonzero(cells >= 0)
+        c, w = cells[r], None
+        n_out = int(cells.size - r.size)
+    else:
+        r, c, w = weights.rows, weights.cells, weights.w
+        n_out = int(weights.n_particles - np.count_nonzero(weights.inside))
+    b = beta[r] if w is None else w * beta[r]
+    if mean_drag is None:
+        bv = b[:, None] * v[r]
+    else:
+        fbar = np.asarray(mean_drag, float).reshape(-1, 3)[r]
+        bv = b[:, None] * up[r] - (fbar if w is None else w[:, None] * fbar)
+    # with spreading the remainder's u_c must be the cell's after spreading: sum_i w b u_i is
+    # spread and sum_c Ksl_c u_c V_c taken from the spread Ksl
+    rem = b[:, None] * (up[r] if spread is not None else up[r] - uc[c])
     if reaction is not None:
-        rem = rem + np.asarray(reaction, float).reshape(-1, 3)[inside]
-    srem = np.stack([np.bincount(c, rem[:, a], nc) for a in range(3)], axis=1)
+        rr = np.asarray(reaction, float).reshape(-1, 3)[r]
+        rem = rem + (rr if w is None else w[:, None] * rr)
+    sums = [np.bincount(c, b, nc)] + [np.bincount(c, bv[:, a], nc) for a in range(3)] \
+        + [np.bincount(c, rem[:, a], nc) for a in range(3)]
+    if spread is not None:
+        sums = [spread(q) for q in sums]
+    sb = sums[0]
+    sbv = np.stack(sums[1:4], axis=1)
+    srem = np.stack(sums[4:7], axis=1)
+    if spread is not None:
+        srem = srem - sb[:, None] * uc
     ksl = sb / vol
     has = sb > 0
     us = np.zeros((nc, 3))
     us[has] = sbv[has] / sb[has, None]
-    return ExchangeFields(Ksl=ksl, Us=us, f=-srem / vol[:, None], n_outside=int(np.count_nonzero(~inside)))
+    f = -srem / vol[:, None]
+    if mean_drag is not None:
+        # a cell whose particles have beta = 0 can still owe momentum (an earlier interval's):
+        # with no Ksl to carry it, it goes to f
+        f[~has] += sbv[~has] / vol[~has, None]
+    return ExchangeFields(Ksl=ksl, Us=us, f=f, n_outside=n_out)
 
 
 def momentum_balance(ex: ExchangeFields, cell_volumes, u_cell, particle_forces) -> float:
     """Relative imbalance |sum_c V_c (-Ksl (u_c - Us) + f) + sum_i F_i| / sum_i |F_i| [-],
-    F_i (n,3) [N] the exchanged forces on the particles inside the mesh (drag + reaction)."""
-    vol = np.asarray(cell_volumes, float)
-    fluid = np.sum(vol[:, None] * (-ex.Ksl[:, None] * (np.asarray(u_cell, float) - ex.Us) + ex.f), axis=0)
+    F_i (n,3) [N] the exchanged forces on the particles inside the mesh (drag + reaction),
+    the fluid source evaluated at u_cell (n_cells,3) [m/s]."""
     F = np.asarray(particle_forces, float).reshape(-1, 3)
+    fluid = ex.source(cell_volumes, u_cell)
     scale = float(np.sum(np.linalg.norm(F, axis=1)))
     return float(np.linalg.norm(fluid + F.sum(axis=0)) / scale) if scale > 0 else float(np.linalg.norm(fluid))
+
+
+def implicit_residual(ex: ExchangeFields, u_new, u_old) -> np.ndarray:
+    """Ksl_c (u_k,c - u_c) (n_cells,3) [N m^-3]: the force per volume the solver's implicit
+    Ksl term withheld from the fluid, its new velocity u_new against the u_old the particles'
+    drag used."""
+    return ex.Ksl[:, None] * (np.asarray(u_new, float) - np.asarray(u_old, float))

@@ -45,6 +45,8 @@ class VoidFraction:
     solid_volume: ndarray(float, shape=(n_cells,)) [m^3] after smoothing, before clipping.
     particle_volume_in_domain [m^3]: what sum(solid_volume) must equal.
     n_clipped: cells whose eps fell below eps_min; clipped_volume [m^3] the solid volume removed.
+    weights: the per-particle cell weights of the model (:class:`ParticleWeights`).
+    smoothing_length [m]: the diffusion length applied to the solid volume (0 = none).
     """
 
     eps: np.ndarray
@@ -54,6 +56,8 @@ class VoidFraction:
     clipped_volume: float
     eps_min: float
     model: str
+    weights: "ParticleWeights | None" = None
+    smoothing_length: float = 0.0
 
     @property
     def conservation_error(self) -> float:
@@ -161,8 +165,45 @@ def _check_particles(x, radius):
     return x, radius
 
 
-def solid_volume(mesh, x, radius, model: str = "centre", cells=None, n_shells: int = 3, n_dirs: int = 16):
-    """Solid volume per cell (n_cells,) [m^3] and the particle volume inside the domain [m^3].
+@dataclass
+class ParticleWeights:
+    """How each particle's volume is divided among cells, as flat entries: particle ``rows``
+    (m,) int64, ``cells`` (m,) int64 and weights ``w`` (m,) [-] summing to 1 over each
+    particle's entries (the part of the particle inside the mesh, renormalised). Particles with
+    no entry lie wholly outside the mesh. The momentum exchange (coupler/exchange.py) uses the
+    same weights, so a particle's drag goes where its volume goes."""
+
+    rows: np.ndarray
+    cells: np.ndarray
+    w: np.ndarray
+    n_particles: int
+
+    @property
+    def inside(self) -> np.ndarray:
+        """(n,) bool: the particle has volume in the mesh."""
+        m = np.zeros(self.n_particles, bool)
+        m[self.rows] = True
+        return m
+
+    @classmethod
+    def from_cells(cls, cells) -> "ParticleWeights":
+        """Every particle wholly in one cell (-1: outside)."""
+        c = np.asarray(cells, np.int64)
+        ok = np.flatnonzero(c >= 0)
+        return cls(rows=ok, cells=c[ok], w=np.ones(ok.size), n_particles=c.size)
+
+
+def _normalised(rows, cells, vols, n) -> ParticleWeights:
+    tot = np.bincount(rows, vols, n)
+    keep = tot[rows] > 0
+    rows, cells, vols = rows[keep], cells[keep], vols[keep]
+    return ParticleWeights(rows=rows, cells=cells, w=vols / tot[rows], n_particles=n)
+
+
+def solid_volume(mesh, x, radius, model: str = "centre", cells=None, n_shells: int = 3, n_dirs: int = 16,
+                 return_weights: bool = False):
+    """Solid volume per cell (n_cells,) [m^3] and the particle volume inside the domain [m^3]
+    (and, with ``return_weights``, the per-particle :class:`ParticleWeights`).
 
     x (n,3) [m], radius (n,) [m]; ``cells`` (n,) the particles' cells if already located.
     """
@@ -171,11 +212,13 @@ def solid_volume(mesh, x, radius, model: str = "centre", cells=None, n_shells: i
     x, radius = _check_particles(x, radius)
     vp = 4.0 / 3.0 * math.pi * radius**3
     nc = mesh.n_cells
+    n = x.shape[0]
     if model == "centre":
         c = mesh.locate(x) if cells is None else np.asarray(cells, np.int64)
         ok = c >= 0
-        return np.bincount(c[ok], vp[ok], nc), float(np.sum(vp[ok]))
-    if model == "divided":
+        out = np.bincount(c[ok], vp[ok], nc), float(np.sum(vp[ok]))
+        wts = ParticleWeights.from_cells(c) if return_weights else None
+    elif model == "divided":
         pts = sub_volume_points(n_shells, n_dirs)
         k = pts.shape[0]
         sub = (x[:, None, :] + radius[:, None, None] * pts[None]).reshape(-1, 3)
@@ -183,10 +226,17 @@ def solid_volume(mesh, x, radius, model: str = "centre", cells=None, n_shells: i
         c = mesh.locate(sub, hint=hint)
         w = np.repeat(vp / k, k)
         ok = c >= 0
-        return np.bincount(c[ok], w[ok], nc), float(np.sum(w[ok]))
-    cid, vol, vin = analytic_overlaps(mesh, x, radius)
-    ok = cid >= 0
-    return np.bincount(cid[ok], vol[ok], nc), float(np.sum(vin))
+        out = np.bincount(c[ok], w[ok], nc), float(np.sum(w[ok]))
+        wts = (_normalised(np.repeat(np.arange(n), k)[ok], c[ok], w[ok], n) if return_weights else None)
+    else:
+        cid, vol, vin = analytic_overlaps(mesh, x, radius)
+        ok = cid >= 0
+        out = np.bincount(cid[ok], vol[ok], nc), float(np.sum(vin))
+        wts = None
+        if return_weights:
+            rows = np.broadcast_to(np.arange(n)[:, None], cid.shape)[ok]
+            wts = _normalised(rows, cid[ok], vol[ok], n)
+    return (*out, wts) if return_weights else out
 
 
 @njit(cache=True)
@@ -231,7 +281,7 @@ def compute(mesh, x, radius, model: str = "centre", eps_min: float = DEFAULT_EPS
     """
     if not (0.0 < eps_min < 1.0):
         raise ValueError(f"eps_min = {eps_min} must lie in (0, 1)")
-    vs, vin = solid_volume(mesh, x, radius, model, cells=cells, **model_args)
+    vs, vin, wts = solid_volume(mesh, x, radius, model, cells=cells, return_weights=True, **model_args)
     vs = smooth(mesh, vs, smoothing_length)
     vol = np.asarray(mesh.cell_volumes, float)
     eps = 1.0 - vs / vol
@@ -240,4 +290,5 @@ def compute(mesh, x, radius, model: str = "centre", eps_min: float = DEFAULT_EPS
     eps = np.clip(eps, eps_min, 1.0)
     return VoidFraction(eps=eps, solid_volume=vs, particle_volume_in_domain=vin,
                         n_clipped=int(np.count_nonzero(low)), clipped_volume=clipped,
-                        eps_min=float(eps_min), model=model)
+                        eps_min=float(eps_min), model=model, weights=wts,
+                        smoothing_length=float(smoothing_length))

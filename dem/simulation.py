@@ -339,6 +339,20 @@ class Simulation:
         """beta (u - v) [N] (n,3) at the current velocities."""
         return self.state.drag_beta[:, None] * (self.state.u_fluid - self.state.v)
 
+    def drag_impulse(self) -> np.ndarray:
+        """Momentum [N s] (n,3) the implicit drag gave each particle since the last
+        :meth:`set_drag_impulse`: the sum over the half kicks of h beta (u - v'), v' the
+        velocity after the kick (exact for the discrete update, see dem/kernels/integrate.py),
+        on top of the value set there. Saved with restarts."""
+        return self.state.drag_impulse.copy()
+
+    def set_drag_impulse(self, value=0.0) -> None:
+        """Restart the drag-impulse sum at ``value`` (n,3) [N s] (default 0)."""
+        value = np.broadcast_to(np.asarray(value, float), (self.state.n, 3))
+        if not np.all(np.isfinite(value)):
+            raise ValueError("drag impulse must be finite [N s]")
+        self.state.drag_impulse[...] = value
+
     # ------------------------------------------------------------------ set-up
     def _pair_spec(self, a: int, b: int) -> dict:
         spec = self._contacts.get((min(a, b), max(a, b)))
@@ -635,7 +649,8 @@ class Simulation:
     def _args(self):
         st, nb = self.state, self._nb
         return (st.x, st.v, st.omega, st.force, st.torque, st.radius, st.mass, st.inertia,
-                st.material, st.drag_beta, st.u_fluid, self._has_drag, st.external_force,
+                st.material, st.drag_beta, st.u_fluid, self._has_drag, st.drag_impulse,
+                st.external_force,
                 self.gravity, self._dt, st.x_build, self.periodic_lo, self.periodic,
                 self._disp2, 0.5 * self.skin, self._wall_travel, self._wall_speed,
                 nb["p1"], nb["p2"], self._matpair, self._pair_params_arr, self._pair_model,
@@ -648,7 +663,7 @@ class Simulation:
         kint.gather_kick(st.force, st.torque, st.v, st.omega, st.mass, st.inertia, st.radius,
                          nb["ptr"], nb["idx"], nb["out"], nb["wptr"], nb["wout"], self.gravity,
                          st.external_force, st.drag_beta, st.u_fluid, self._has_drag,
-                         0.5 * self._dt, do_kick)
+                         st.drag_impulse, 0.5 * self._dt, do_kick)
 
     def _initial_forces(self) -> None:
         # forces at the start positions; dt = 0 so no tangential displacement is counted
@@ -871,6 +886,10 @@ class Simulation:
             sim = simulation_from_config(meta["config"])
             st = sim.state
             for k in FIELDS:
+                if k == "drag_impulse" and f"state_{k}" not in z:
+                    # restarts written before the impulse was accumulated
+                    st.drag_impulse = np.zeros((st.x.shape[0], 3))
+                    continue
                 setattr(st, k, np.ascontiguousarray(z[f"state_{k}"]))
             sim._next_pid = meta["next_pid"]
             sim._has_drag = meta["has_drag"]

@@ -7,7 +7,7 @@ import numpy as np
 
 # per-particle arrays and their trailing shape; all travel together when rows are reordered
 FIELDS = {"x": (3,), "v": (3,), "omega": (3,), "force": (3,), "torque": (3,),
-          "external_force": (3,), "u_fluid": (3,), "x_build": (3,),
+          "external_force": (3,), "u_fluid": (3,), "drag_impulse": (3,), "x_build": (3,),
           "radius": (), "mass": (), "inertia": (), "drag_beta": (),
           "material": (), "pid": ()}
 INT_FIELDS = {"material": np.int32, "pid": np.int64}
@@ -53,7 +53,8 @@ class State:
 
     x (n,3) [m]; v (n,3) [m/s]; omega (n,3) [rad/s]; force, torque (n,3) [N], [N m] (last
     computed, contacts + gravity + external); external_force (n,3) [N] added every step;
-    drag_beta (n,) [kg/s] and u_fluid (n,3) [m/s] of the implicit fluid drag; radius (n,) [m];
+    drag_beta (n,) [kg/s] and u_fluid (n,3) [m/s] of the implicit fluid drag, drag_impulse (n,3)
+    [N s] its momentum since they were set; radius (n,) [m];
     mass (n,) [kg]; inertia (n,) [kg m^2]; material (n,) int32; pid (n,) int64.
     """
 

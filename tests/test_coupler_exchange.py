@@ -67,6 +67,45 @@ def test_momentum_exchanged_exactly_with_interpolated_fluid_velocity(formulation
     assert np.all(ex2.f == 0.0)
 
 
+@pytest.mark.parametrize("model", ["centre", "divided", "analytic"])
+def test_drag_is_divided_among_cells_like_the_particle_volume(model):
+    """Each particle's beta goes to the cells in the shares its volume does (the void-fraction
+    model's weights), and the exchange at the fluid the particles felt equals their mean
+    drag to rounding, with and without smoothing."""
+    x, r, v, u_cell = _random_bed(n=3000, seed=5)
+    # some spheres sticking out of the domain
+    x[:20, 0] = 5e-6
+    res = vf.compute(MESH, x, r, model)
+    w = res.weights
+    vp = 4.0 / 3.0 * math.pi * r**3
+    assert np.allclose(np.bincount(w.rows, w.w, len(x)), 1.0, rtol=0, atol=1e-14)
+    if model != "centre":
+        # the solid volume is the weights times the particle volume (inside the mesh)
+        frac = np.bincount(w.rows, w.w, len(x))
+        share = np.bincount(w.cells, w.w * vp[w.rows], MESH.n_cells)
+        inside_vol = res.solid_volume.sum()
+        assert share.sum() == pytest.approx((vp * frac).sum(), rel=1e-13)
+        assert inside_vol <= (vp * frac).sum() * (1 + 1e-13)
+        wholly = np.flatnonzero(np.bincount(w.rows, minlength=len(x)) > 0)[25:]
+    up = interpolate(MESH, u_cell, x)
+    beta = np.full(len(x), 2e-6) * (1 + np.arange(len(x)) % 7)
+    fbar = beta[:, None] * (up - v) * 1.01 + 1e-9    # a mean drag over an interval
+    cells = MESH.locate(x)
+    ex = exchange_fields(MESH.cell_volumes, cells, beta, v, up, u_cell, weights=w, mean_drag=fbar)
+    assert momentum_balance(ex, MESH.cell_volumes, u_cell, fbar) < 1e-12
+    # Ksl V = sum_i w_ic beta_i per cell
+    assert np.allclose(ex.Ksl * MESH.cell_volume, np.bincount(w.cells, w.w * beta[w.rows], MESH.n_cells),
+                       rtol=1e-13, atol=0)
+    if model == "analytic":
+        # a sphere across a cell face puts its drag in both cells, as its volume
+        i = next(k for k in range(len(x)) if np.count_nonzero(w.rows == k) > 1)
+        assert np.count_nonzero(ex.Ksl[w.cells[w.rows == i]] > 0) == np.count_nonzero(w.rows == i)
+    spread = lambda q: vf.smooth(MESH, q, 0.6e-3)
+    exs = exchange_fields(MESH.cell_volumes, cells, beta, v, up, u_cell, weights=w, mean_drag=fbar, spread=spread)
+    assert momentum_balance(exs, MESH.cell_volumes, u_cell, fbar) < 1e-12
+    assert np.count_nonzero(exs.Ksl) > np.count_nonzero(ex.Ksl)
+
+
 def test_exchange_is_deterministic_and_refuses_negative_beta():
     x, r, v, u_cell = _random_bed(seed=3)
     cells = MESH.locate(x)

@@ -35,7 +35,12 @@ def test_ergun_fixed_bed_pressure_drop():
 def test_coupling_consistency():
     r = CASES["coupling-consistency"](quick=True)
     m = r["metrics"]
-    assert m["momentum_balance_max"] <= 1e-10 and m["engine_drag_balance_max"] <= 1e-10
+    assert m["momentum_balance_max"] <= 1e-10 and m["interval_balance_max"] <= 1e-10
+    # the drag impulse over each interval, measured from the settling particle's momentum
+    assert m["settling_engine_impulse_vs_measured_max"] <= 1e-10
+    assert m["settling_run_balance"] <= 1e-10
+    # the implicit Ksl residual at 100 DEM steps per fluid step, handed to the next interval
+    assert 1e-4 < m["settling_owed_median"] < 1e-3
     assert m["solid_volume_error_max"] <= 1e-12
     assert m["file_vs_mpi_x_rel"] <= 1e-12 and m["file_vs_mpi_v_rel"] <= 1e-12
     assert m["serial_vs_2rank_x_rel"] <= 1e-8

@@ -14,9 +14,12 @@
     superficial velocities, PGF and FDB.
 ``coupling-consistency``
     A moving (fluidised) bed of a few hundred particles: momentum balance between the phases
-    and solid-volume conservation at every coupling step, the file and the MPI bridge giving
-    the same particle trajectories over 100 coupling steps, and a serial against a 2-rank
-    decomposed fluid.
+    (the exchange at the fluid velocity the particles felt, and each interval's account from
+    what the solver applied) and solid-volume conservation at every coupling step, the file and
+    the MPI bridge giving the same particle trajectories over 100 coupling steps, and a serial
+    against a 2-rank decomposed fluid. One particle settling in gas at 100 DEM steps per fluid
+    step: the engine's drag impulse over each interval against the particle's momentum change,
+    and the fluid's momentum over the run against the particles' (1e-10).
 """
 from __future__ import annotations
 
@@ -290,12 +293,8 @@ def _moving_bed(work: Path, bridge: str, nprocs: int, n_steps: int, record_every
         for k in range(n_steps):
             fl = run.advance()
             out["balance"].append(run.last_balance)
-            # the engine's own drag force (sim.drag_force) against the exchanged fields
-            ex = run.last_exchange
-            vol = run.mesh.cell_volumes
-            fluid = np.sum(vol[:, None] * (-ex.Ksl[:, None] * (run._u_cell - ex.Us) + ex.f), axis=0)
-            F = sim.drag_force()
-            out["engine_balance"].append(float(np.linalg.norm(fluid + F.sum(0)) / np.sum(np.linalg.norm(F, axis=1))))
+            # the interval's account from what the solver applied (the returned U)
+            out["engine_balance"].append(run.last_interval_balance)
             out["solid"].append(run.last_vf.conservation_error)
             if (k + 1) % record_every == 0:
                 order = sim.state.sorted_by_pid()
@@ -309,26 +308,89 @@ def _moving_bed(work: Path, bridge: str, nprocs: int, n_steps: int, record_every
     return out
 
 
+def settling_interval_impulse(work: Path, interval: int = 100, n_steps: int = 30, bridge: str = "file",
+                              frozen: bool = False) -> dict:
+    """One d = 100 um glass sphere settling in gas (rho 10 kg/m^3, nu 1e-5 m^2/s) in a closed
+    box of 4 x 4 x 8 cells of 2.5 mm, DEM step 1e-5 s, ``interval`` DEM steps per fluid step.
+
+    Per coupling step: the particle's drag impulse measured independently of the engine's
+    account, J = m (v_k - v_{k-1}) - dt_f m g - (dt_f - dt/2) F_other,k - dt/2 F_other,k-1 (no
+    contacts: the only other forces are gravity and the fluid's non-drag force; velocity Verlet's
+    first half kick of an interval uses the force evaluated at the end of the last one), against the
+    engine's accumulated impulse and against what the solver applied, sum_c V_c (-Ksl (U_k -
+    Us) + f) dt_f with U_k the returned fluid velocity."""
+    rho, mu, d, h = 10.0, 1e-4, 100e-6, 2.5e-3
+    dt = 1e-5
+    lo, hi = np.zeros(3), np.array([4 * h, 4 * h, 8 * h])
+    case = write_box_case(work, lo=lo, hi=hi, cells=(4, 4, 8), kind="closed", rho=rho, mu=mu,
+                          coupling_interval=interval, dem_dt=dt, end_time=(n_steps + 1) * interval * dt)
+    E = _material_for_dt(dt, 0.5 * d, RHO_GLASS)
+    # off the cell faces, so the analytic void fraction splits it among 8 cells
+    x0 = [[1.6 * h, 2.3 * h, 6.05 * h]]
+    sim = _sim(_scene(E, RHO_GLASS), x0, 0.5 * d, dt)
+    s = CouplingSettings(formulation="PGF", drag="di-felice", void_fraction="analytic", coupling_interval=interval,
+                         dem_dt=dt, bridge=bridge, end_time=(n_steps + 1) * interval * dt, progress_every=0,
+                         frozen=frozen)
+    run, br = _coupled(case, sim, s, rho, mu, bridge)
+    m = float(sim.state.mass[0])
+    dt_f = s.fluid_dt
+    out = {"engine_vs_measured": [], "interval_balance": [], "fluid_shortfall": [], "owed": [],
+           "applied": [], "impulse": [], "v": []}
+    try:
+        run.handshake()
+        for k in range(n_steps):
+            v0 = sim.state.v[0].copy()
+            f0 = sim.state.external_force[0].copy()
+            run.advance()
+            f1 = sim.state.external_force[0]
+            if k == 0:  # the first run evaluates the forces at its start, with F_other,1
+                f0 = f1
+            J = m * (sim.state.v[0] - v0) - dt_f * m * sim.gravity - (dt_f - 0.5 * dt) * f1 - 0.5 * dt * f0
+            if frozen:
+                J = run.last_drag_impulse[0]
+            ex = run.last_exchange
+            applied = ex.source(run.mesh.cell_volumes, run.fluid["U"]) * dt_f
+            out["engine_vs_measured"].append(float(np.linalg.norm(run.last_drag_impulse[0] - J) / np.linalg.norm(J)))
+            out["interval_balance"].append(run.last_interval_balance)
+            out["fluid_shortfall"].append(float(np.linalg.norm(applied + J) / np.linalg.norm(J)))
+            out["owed"].append(run.last_owed)
+            out["applied"].append(applied)
+            out["impulse"].append(J)
+            out["v"].append(float(sim.state.v[0, 2]))
+        br.close()
+    except BaseException:
+        br._abort()
+        raise
+    total_j = np.sum(out["impulse"], axis=0)
+    total_a = np.sum(out["applied"], axis=0)
+    owed = -run.sim.drag_impulse().sum(axis=0)
+    out["run_balance"] = float(np.linalg.norm(total_a + total_j + owed) / np.linalg.norm(total_j))
+    out["run_shortfall"] = float(np.linalg.norm(total_a + total_j) / np.linalg.norm(total_j))
+    return out
+
+
 def _rel_diff(a, b) -> float:
     a, b = np.asarray(a), np.asarray(b)
     return float(np.max(np.abs(a - b)) / max(np.max(np.abs(a)), 1e-300))
 
 
 def coupling_consistency(quick: bool = False) -> dict:
-    """Momentum balance, solid volume, file vs MPI bridge, serial vs 2-rank fluid."""
+    """Momentum balance (at the fluid the particles felt, and over each interval from what the
+    solver applied), solid volume, file vs MPI bridge, serial vs 2-rank fluid."""
     n_steps = 20 if quick else 100
     work = Path(tempfile.mkdtemp(prefix="demfoam-consistency-"))
     try:
         f = _moving_bed(work / "file", "file", 1, n_steps)
         m = _moving_bed(work / "mpi", "mpi", 1, n_steps)
         p = _moving_bed(work / "file2", "file", 2, n_steps)
+        q = settling_interval_impulse(work / "settle", interval=100, n_steps=30 if quick else 100)
     finally:
         shutil.rmtree(work, ignore_errors=True)
     # the bed must actually move for the trajectory comparisons to mean something
     moved = float(np.max(np.abs(f["x"][-1] - f["x"][0])))
     metrics = {
         "momentum_balance_max": float(max(f["balance"] + m["balance"] + p["balance"])),
-        "engine_drag_balance_max": float(max(f["engine_balance"] + m["engine_balance"])),
+        "interval_balance_max": float(max(f["engine_balance"] + m["engine_balance"] + p["engine_balance"])),
         "solid_volume_error_max": float(max(f["solid"] + m["solid"] + p["solid"])),
         "file_vs_mpi_x_rel": max(_rel_diff(a, b) for a, b in zip(f["x"], m["x"])),
         "file_vs_mpi_v_rel": max(_rel_diff(a, b) for a, b in zip(f["v"], m["v"])),
@@ -336,10 +398,18 @@ def coupling_consistency(quick: bool = False) -> dict:
         "serial_vs_2rank_v_rel": max(_rel_diff(a, b) for a, b in zip(f["v"], p["v"])),
         "serial_vs_2rank_dp_rel": max(abs(a - b) / abs(a) for a, b in zip(f["dp"], p["dp"])),
         "max_displacement_m": moved, "coupling_steps": n_steps,
+        # one settling particle, 100 DEM steps per fluid step
+        "settling_engine_impulse_vs_measured_max": float(max(q["engine_vs_measured"])),
+        "settling_interval_balance_max": float(max(q["interval_balance"])),
+        "settling_run_balance": q["run_balance"],
+        "settling_fluid_shortfall_median": float(np.median(q["fluid_shortfall"])),
+        "settling_owed_median": float(np.median(q["owed"])),
     }
-    tol = {"momentum_balance_max": 1e-10, "engine_drag_balance_max": 1e-10, "solid_volume_error_max": 1e-12,
+    tol = {"momentum_balance_max": 1e-10, "interval_balance_max": 1e-10, "solid_volume_error_max": 1e-12,
            "file_vs_mpi_x_rel": 1e-12, "file_vs_mpi_v_rel": 1e-12, "serial_vs_2rank_x_rel": 1e-8,
-           "serial_vs_2rank_v_rel": 1e-6, "serial_vs_2rank_dp_rel": 1e-6, "max_displacement_m": 1e-7}
+           "serial_vs_2rank_v_rel": 1e-6, "serial_vs_2rank_dp_rel": 1e-6, "max_displacement_m": 1e-7,
+           "settling_engine_impulse_vs_measured_max": 1e-10, "settling_interval_balance_max": 1e-10,
+           "settling_run_balance": 1e-10}
     ok = all(metrics[k] <= tol[k] for k in tol if k != "max_displacement_m") and moved >= tol["max_displacement_m"]
     reference = {"momentum_balance_max": 0.0, "solid_volume_error_max": 0.0, "file_vs_mpi_x_rel": 0.0,
                  "serial_vs_2rank_x_rel": 0.0}

@@ -3,6 +3,8 @@
 Half kick of length h with the implicit fluid drag beta (u - v):
     v' = (v + h/m (F + beta u)) / (1 + h beta / m)     (backward Euler in the drag only)
     omega' = omega + h T / I
+The drag impulse of the kick, h beta (u - v'), is added to imp (n,3) [N s]: the exact momentum
+the drag gave the particle in the discrete scheme, which the fluid must receive.
 """
 import math
 
@@ -11,27 +13,28 @@ from numba import njit, prange
 
 
 @njit(cache=True, inline="always")
-def _kick_velocity(v, i, force, beta, u, has_drag, h, m):
+def _kick_velocity(v, i, force, beta, u, has_drag, imp, h, m):
     """Half kick of particle i's velocity over h [s] (drag beta implicit, see above)."""
     if has_drag:
         b = beta[i]
         den = 1.0 + h * b / m
         for a in range(3):
             v[i, a] = (v[i, a] + h / m * (force[i, a] + b * u[i, a])) / den
+            imp[i, a] += h * b * (u[i, a] - v[i, a])
     else:
         for a in range(3):
             v[i, a] += h / m * force[i, a]
 
 
 @njit(parallel=True, cache=True)
-def kick_drift(x, v, omega, force, torque, mass, inertia, beta, u, has_drag, h, dt, x_build,
+def kick_drift(x, v, omega, force, torque, mass, inertia, beta, u, has_drag, imp, h, dt, x_build,
                lo, per, disp2):
     """First half kick, drift, periodic wrap; returns the largest squared displacement [m^2]
     since the last neighbour build (periodic axes by minimum image)."""
     n = x.shape[0]
     for i in prange(n):
         m = mass[i]
-        _kick_velocity(v, i, force, beta, u, has_drag, h, m)
+        _kick_velocity(v, i, force, beta, u, has_drag, imp, h, m)
         hi = h / inertia[i]
         d2 = 0.0
         for a in range(3):
@@ -57,7 +60,7 @@ def kick_drift(x, v, omega, force, torque, mass, inertia, beta, u, has_drag, h, 
 
 @njit(parallel=True, cache=True)
 def gather_kick(force, torque, v, omega, mass, inertia, radius, ptr, idx, out, wptr, wout,
-                gravity, ext, beta, u, has_drag, h, do_kick):
+                gravity, ext, beta, u, has_drag, imp, h, do_kick):
     """Sum the pair and wall buffers of each particle in its fixed order, add gravity and the
     external force, then (do_kick) the second half kick."""
     n = v.shape[0]
@@ -101,7 +104,7 @@ def gather_kick(force, torque, v, omega, mass, inertia, radius, ptr, idx, out, w
         torque[i, 1] = ty
         torque[i, 2] = tz
         if do_kick:
-            _kick_velocity(v, i, force, beta, u, has_drag, h, m)
+            _kick_velocity(v, i, force, beta, u, has_drag, imp, h, m)
             hi = h / inertia[i]
             omega[i, 0] += hi * tx
             omega[i, 1] += hi * ty
