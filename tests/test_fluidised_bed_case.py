@@ -168,8 +168,9 @@ def test_paraview_opens_particles_and_fields_at_a_matching_time(meshed, tmp_path
     assert summary["panels"] == 3
     if os.environ.get("DEMFOAM_WITH_PARAVIEW") == "1":     # setup installed fonts-dejavu-core
         assert summary["font"] and summary["font"].endswith("DejaVuSans.ttf"), summary["font"]
-    # the case's files parse cleanly in ParaView's reader
-    assert "Discarding" not in proc.stdout + proc.stderr, (proc.stdout + proc.stderr)[-3000:]
+    # the case's files parse cleanly in ParaView's reader, and no filter reports an error
+    log = proc.stdout + proc.stderr
+    assert "Discarding" not in log and "ERR|" not in log, log[-3000:]
     import matplotlib.image as mpimg
     img = mpimg.imread(png)[..., :3]
     assert img.shape[:2] == (600, 960)

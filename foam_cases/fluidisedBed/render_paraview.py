@@ -30,7 +30,7 @@ import sys
 import numpy as np
 from paraview import servermanager, simple
 from paraview.simple import (AssignViewToLayout, Calculator, Clip, ColorBy, CreateLayout, CreateView,
-                             GetColorTransferFunction, GetScalarBar, LoadPalette, OpenFOAMReader,
+                             GetColorTransferFunction, GetScalarBar, LoadPalette, OpenFOAMReader, Outline,
                              PVDReader, Render, SaveScreenshot, Show, Slice, Text, Transform)
 from vtk.numpy_interface import dataset_adapter as dsa
 
@@ -165,13 +165,16 @@ class Panels:
     right (the gas flows left to right), seen from the back (+y) so that x still points up,
     colour bars on the right."""
 
-    def __init__(self, n, upright, panel_size, box, y_range):
+    def __init__(self, n, upright, panel_size, box, y_range, t):
         self.n, self.upright, self.box, self.y_range = n, upright, box, y_range
         self.panel_w, self.panel_h = panel_size
         self.width = self.panel_w * (n if upright else 1)
         self.height = self.panel_h * (1 if upright else n)
         self.font = 22 if min(self.panel_w, 2 * self.panel_h) >= 400 else 16
         self.layout = CreateLayout("bed")
+        # the layout at the image's own size: a screenshot at another size is drawn in tiles,
+        # and the axes' labels went missing from some of them
+        self.layout.SetSize(self.width, self.height)
         self.views = []
         cells = [0]
         for k in range(n - 1):    # split the last cell: 1/(n - k) of it first, the rest after
@@ -181,6 +184,7 @@ class Panels:
         for c in cells:
             v = CreateView("RenderView")
             v.OrientationAxesVisibility = 0
+            v.ViewTime = t          # before anything is shown: other times may lack arrays
             AssignViewToLayout(view=v, layout=self.layout, hint=c)
             v.ViewSize = [self.panel_w, self.panel_h]
             self.views.append(v)
@@ -189,7 +193,7 @@ class Panels:
     def margins(upright, font=22):
         """(left, right, top, bottom) [px] around the box: axis labels, titles, colour bars."""
         if upright:
-            return 75, 40, 5 * font, 190
+            return 110, 40, 5 * font, 190
         return 95, 190, 2 * font + 8, 80
 
     def frame(self, view):
@@ -214,8 +218,13 @@ class Panels:
             view.CameraViewUp = [1.0, 0.0, 0.0]
         view.CameraParallelScale = 0.5 * h * per_px
 
-    def axes(self, view):
-        """x and z axes in mm on the box's far face, labelled on its min-x and min-z edges."""
+    def axes(self, view, outline_of=None):
+        """x and z axes in mm on the box's far face, labelled on its min-x and min-z edges;
+        with the outline of `outline_of` drawn too: a view holding only the mid-plane slice
+        otherwise clips its depth range to that plane, and the far face (labels included)
+        falls outside it."""
+        if outline_of is not None:
+            Show(Outline(Input=outline_of), view).AmbientColor = [0.3, 0.3, 0.3]
         grid = view.AxesGrid
         grid.Visibility = 1
         grid.UseCustomBounds = 1
@@ -224,7 +233,8 @@ class Panels:
         grid.FacesToRender = 0x10 if self.upright else 0x02   # max-y or min-y: behind the data
         grid.AxesToLabel = 0x01 | 0x04
         grid.XTitle, grid.YTitle = "x [mm]", ""
-        grid.ZTitle = "z [mm]" if self.upright else "height z [mm]   (gas flows left to right)"
+        # upright, the title sits level with a tick label: the spaces keep it clear of it
+        grid.ZTitle = "z [mm]    " if self.upright else "height z [mm]   (gas flows left to right)"
         grid.ShowGrid = 0
         grid.ShowEdges = 1
         grid.ShowTicks = 1
@@ -389,7 +399,7 @@ def main(argv=None):
 
     n_panels = 3 if has_u else 2
     upright, panel_size = layout_for(box, n_panels, args.size)
-    panels = Panels(n_panels, upright, panel_size, box, (y0, y1))
+    panels = Panels(n_panels, upright, panel_size, box, (y0, y1), t)
     views = panels.views
 
     # --- panel 1: the particles
@@ -440,14 +450,14 @@ def main(argv=None):
     panels.colour(Show(cut, vf), vf, "CELLS", field, "Viridis (matplotlib)", slice_range, bar_title)
     sep = "\n" if panels.upright else ", "
     panels.label(vf, f"{name}{sep}{where}")
-    panels.axes(vf)
+    panels.axes(vf, outline_of=fluid_box)
     u_range = None
     if has_u:
         u_range = _range(_array(cut, "CELLS", "Uz_mm_s", t))
         vu = views[2]
         panels.colour(Show(cut, vu), vu, "CELLS", "Uz_mm_s", "Turbo", u_range, "U_z [mm/s]")
         panels.label(vu, f"vertical gas velocity U_z (interstitial){sep}{where}")
-        panels.axes(vu)
+        panels.axes(vu, outline_of=fluid_box)
 
     panels.save(args.out, t)
     summary = {"time": t, "fluid_times": fluid_times, "particle_times": particle_times,
