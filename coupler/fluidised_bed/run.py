@@ -26,7 +26,7 @@ import numpy as np
 from . import packing, post
 from ..pressure import column_weight, frictional_pressure_drop
 from . import theory as th
-from .case import prepare_case, run_blockmesh
+from .case import TEMPLATE, prepare_case, run_blockmesh
 from .records import ParticleSeries
 from .schedule import Schedule, write_inlet_table
 from .settings import _merge, load_settings
@@ -270,7 +270,8 @@ def render_paraview(case_dir, png, log=print, u_mf=None, before=None):
             "(apt-get install paraview python3-paraview xvfb fonts-dejavu-core)")
         return None
     case_dir = Path(case_dir)
-    cmd = ["xvfb-run", "-a", "pvpython", str(case_dir / "render_paraview.py"), "--case",
+    # the project's script, not the run's copy: --post-only of an older run draws it anew
+    cmd = ["xvfb-run", "-a", "pvpython", str(TEMPLATE / "render_paraview.py"), "--case",
            str(case_dir / "case.foam"), "--particles", str(case_dir / "particles" / "particles.pvd"),
            "--out", str(png)]
     if u_mf is not None:
