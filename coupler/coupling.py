@@ -53,7 +53,8 @@ class CouplingSettings:
 
     formulation: "PGF" | "FDB" (must match constant/couplingProperties);
     drag: "di-felice" | "gidaspow" | "beetstra"; void_fraction: "centre" | "divided" |
-    "analytic"; eps_min [-]; smoothing_length [m]; interpolation: "trilinear" | "cell";
+    "analytic"; eps_min [-]; smoothing_length [m]; interpolation: "trilinear" | "cell" |
+    "volume" (coupler/interpolation.py);
     coupling_interval: DEM steps per fluid step (required); dem_dt [s] (required: no default
     fits every particle size, and the fluid's deltaT follows from the two); bridge: "file" | "mpi" | "stub";
     nprocs: solver ranks; end_time [s] of the coupled run; write_every: coupling steps
@@ -221,11 +222,15 @@ class CoupledRun:
 
     ``mesh``: the case's mesh (coupler.mesh); ``settings``: CouplingSettings; ``rho_f``,
     ``mu``: fluid density [kg/m^3] and viscosity [Pa s]; ``gravity`` (3,) [m/s^2];
-    ``u0``: initial cell velocity (n_cells,3) [m/s] for the handshake.
+    ``u0``: initial cell velocity (n_cells,3) [m/s] for the handshake; ``periodic`` (3,) [m]:
+    the periods of the axes along which the fluid mesh is cyclic (the particles' periodic box
+    there): the void fraction, the exchange weights and the trilinear interpolation then wrap
+    across those boundaries (None: no axis).
     """
 
     def __init__(self, sim, bridge, mesh, settings: CouplingSettings, rho_f: float, mu: float,
-                 gravity=(0.0, 0.0, -9.81), u0=None, t0: float = 0.0, out=sys.stdout, on_write=None):
+                 gravity=(0.0, 0.0, -9.81), u0=None, t0: float = 0.0, out=sys.stdout, on_write=None,
+                 periodic=None):
         self.sim = sim
         self.bridge = bridge
         self.mesh = mesh
@@ -252,6 +257,7 @@ class CoupledRun:
         self.momentum_from_drag = np.zeros(3)  # [N s] minus the particles' drag impulse, summed
         self._cell_of_pid = None
         self.cell_warning = check_cell_size(mesh, sim.state.radius, settings.smoothing_length)
+        self.periodic = None if periodic is None else np.asarray(periodic, float).reshape(3)
 
     # -- one-step pieces ---------------------------------------------------------------
     def _state(self):
@@ -283,10 +289,19 @@ class CoupledRun:
             raise RuntimeError(f"{int(np.sum(cells < 0))} particles left the fluid mesh "
                                f"(first at {x[np.argmax(cells < 0)]} m)")
         meth = self.s.interpolation
-        up = interpolate(self.mesh, u_cell, x, cells, meth)
-        ep = np.clip(interpolate(self.mesh, eps_cell, x, cells, meth), self.s.eps_min, 1.0)
-        gp = interpolate(self.mesh, gradp, x, cells, meth) if gradp is not None else np.zeros_like(v)
-        dt_ = interpolate(self.mesh, divtau, x, cells, meth) if divtau is not None else None
+        per = self.periodic
+        w = None
+        if meth == "volume":
+            # the weights of the void fraction of these positions (computed with it at the end
+            # of the last step; at the handshake, now)
+            w = getattr(self, "_weights", None)
+            if w is None or w.n_particles != x.shape[0]:
+                w = vf.compute(self.mesh, x, self.sim.state.radius, self.s.void_fraction,
+                               eps_min=self.s.eps_min, cells=cells, periodic=per).weights
+        up = interpolate(self.mesh, u_cell, x, cells, meth, per, w)
+        ep = np.clip(interpolate(self.mesh, eps_cell, x, cells, meth, per, w), self.s.eps_min, 1.0)
+        gp = interpolate(self.mesh, gradp, x, cells, meth, per, w) if gradp is not None else np.zeros_like(v)
+        dt_ = interpolate(self.mesh, divtau, x, cells, meth, per, w) if divtau is not None else None
         pf = self.forces.compute(d, v, up, ep, gradp=gp, divtau=dt_)
         self.sim.set_fluid_drag(pf.beta, up)
         self.sim.state.external_force[:] = pf.other
@@ -300,7 +315,7 @@ class CoupledRun:
         x, v, d = self._state()
         cells = self._locate(x)
         res = vf.compute(self.mesh, x, st.radius, self.s.void_fraction, eps_min=self.s.eps_min,
-                         smoothing_length=self.s.smoothing_length, cells=cells)
+                         smoothing_length=self.s.smoothing_length, cells=cells, periodic=self.periodic)
         self.clips += res.n_clipped
         self.clipped_volume += res.clipped_volume
         self.last_vf = res
@@ -379,7 +394,8 @@ class CoupledRun:
         t = time.perf_counter()
         zero = np.zeros((self.mesh.n_cells, 3))
         eps0 = vf.compute(self.mesh, self.sim.state.x, self.sim.state.radius, self.s.void_fraction,
-                          eps_min=self.s.eps_min, smoothing_length=self.s.smoothing_length).eps
+                          eps_min=self.s.eps_min, smoothing_length=self.s.smoothing_length,
+                          periodic=self.periodic).eps
         self._set_particle_forces(self.u0, zero, None, eps0)
         # a restart carries the momentum still owed to the fluid in the particles' impulse
         self._keep_owed(self.sim.drag_impulse())

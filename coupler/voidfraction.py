@@ -24,6 +24,7 @@ thread count.
 """
 from __future__ import annotations
 
+import itertools
 import math
 from dataclasses import dataclass
 
@@ -193,6 +194,40 @@ class ParticleWeights:
         return cls(rows=ok, cells=c[ok], w=np.ones(ok.size), n_particles=c.size)
 
 
+def periodic_images(mesh, x, radius, periodic):
+    """Copies of the spheres that cross a periodic boundary of the mesh, shifted by the period.
+
+    periodic (3,) [m]: the period per axis (0 = not periodic), equal to the mesh's extent there
+    (a cyclic fluid mesh). Returns (x (k,3), radius (k,), owner (k,)): every sphere followed by
+    its images, owner the row of the sphere each one belongs to."""
+    per = np.asarray(periodic, float).reshape(3)
+    ext = np.asarray(mesh.hi, float) - np.asarray(mesh.lo, float)
+    for a in range(3):
+        if per[a] > 0 and abs(per[a] - ext[a]) > 1e-9 * ext[a]:
+            raise ValueError(f"periodic length {per[a]} m along axis {a} differs from the fluid mesh's "
+                             f"extent {ext[a]} m: a periodic void fraction needs the two to coincide")
+    n = x.shape[0]
+    lo, hi = np.asarray(mesh.lo, float), np.asarray(mesh.hi, float)
+    below = (x - radius[:, None] < lo) & (per > 0)      # needs an image shifted by +L
+    above = (x + radius[:, None] > hi) & (per > 0)      # by -L
+    xs, rs, own = [x], [radius], [np.arange(n)]
+    for combo in itertools.product((0, 1, -1), repeat=3):
+        if combo == (0, 0, 0):
+            continue
+        ok = np.ones(n, bool)
+        for a, sgn in enumerate(combo):
+            if sgn == 1:
+                ok &= below[:, a]
+            elif sgn == -1:
+                ok &= above[:, a]
+        k = np.flatnonzero(ok)
+        if k.size:
+            xs.append(x[k] + np.asarray(combo, float) * per)
+            rs.append(radius[k])
+            own.append(k)
+    return np.concatenate(xs), np.concatenate(rs), np.concatenate(own)
+
+
 def _normalised(rows, cells, vols, n) -> ParticleWeights:
     tot = np.bincount(rows, vols, n)
     keep = tot[rows] > 0
@@ -201,18 +236,25 @@ def _normalised(rows, cells, vols, n) -> ParticleWeights:
 
 
 def solid_volume(mesh, x, radius, model: str = "centre", cells=None, n_shells: int = 3, n_dirs: int = 16,
-                 return_weights: bool = False):
+                 return_weights: bool = False, periodic=None):
     """Solid volume per cell (n_cells,) [m^3] and the particle volume inside the domain [m^3]
     (and, with ``return_weights``, the per-particle :class:`ParticleWeights`).
 
-    x (n,3) [m], radius (n,) [m]; ``cells`` (n,) the particles' cells if already located.
+    x (n,3) [m], radius (n,) [m]; ``cells`` (n,) the particles' cells if already located;
+    ``periodic`` (3,) [m]: periods of the axes along which the mesh is cyclic (0 = not), where a
+    sphere's part beyond the boundary counts at the opposite side (not for ``centre``).
     """
     if model not in MODELS:
         raise ValueError(f"void-fraction model {model!r} unknown; allowed: {', '.join(MODELS)}")
     x, radius = _check_particles(x, radius)
+    n = x.shape[0]
+    owner = None
+    if periodic is not None and np.any(np.asarray(periodic, float) > 0) and model != "centre":
+        x, radius, owner = periodic_images(mesh, x, radius, periodic)
+        cells = None
     vp = 4.0 / 3.0 * math.pi * radius**3
     nc = mesh.n_cells
-    n = x.shape[0]
+    own = np.arange(x.shape[0]) if owner is None else owner
     if model == "centre":
         c = mesh.locate(x) if cells is None else np.asarray(cells, np.int64)
         ok = c >= 0
@@ -227,14 +269,14 @@ def solid_volume(mesh, x, radius, model: str = "centre", cells=None, n_shells: i
         w = np.repeat(vp / k, k)
         ok = c >= 0
         out = np.bincount(c[ok], w[ok], nc), float(np.sum(w[ok]))
-        wts = (_normalised(np.repeat(np.arange(n), k)[ok], c[ok], w[ok], n) if return_weights else None)
+        wts = (_normalised(np.repeat(own, k)[ok], c[ok], w[ok], n) if return_weights else None)
     else:
         cid, vol, vin = analytic_overlaps(mesh, x, radius)
         ok = cid >= 0
         out = np.bincount(cid[ok], vol[ok], nc), float(np.sum(vin))
         wts = None
         if return_weights:
-            rows = np.broadcast_to(np.arange(n)[:, None], cid.shape)[ok]
+            rows = np.broadcast_to(own[:, None], cid.shape)[ok]
             wts = _normalised(rows, cid[ok], vol[ok], n)
     return (*out, wts) if return_weights else out
 
@@ -274,14 +316,16 @@ def smooth(mesh, vs, length: float) -> np.ndarray:
 
 
 def compute(mesh, x, radius, model: str = "centre", eps_min: float = DEFAULT_EPS_MIN,
-            smoothing_length: float = 0.0, cells=None, **model_args) -> VoidFraction:
+            smoothing_length: float = 0.0, cells=None, periodic=None, **model_args) -> VoidFraction:
     """Void fraction of the particles (x (n,3) [m], radius (n,) [m]) on ``mesh``.
 
-    eps_min [-] in (0, 1): the lower clip (default 0.1); smoothing_length [m] >= 0.
+    eps_min [-] in (0, 1): the lower clip (default 0.1); smoothing_length [m] >= 0 (the
+    smoothing does not cross periodic boundaries); periodic: see :func:`solid_volume`.
     """
     if not (0.0 < eps_min < 1.0):
         raise ValueError(f"eps_min = {eps_min} must lie in (0, 1)")
-    vs, vin, wts = solid_volume(mesh, x, radius, model, cells=cells, return_weights=True, **model_args)
+    vs, vin, wts = solid_volume(mesh, x, radius, model, cells=cells, return_weights=True, periodic=periodic,
+                                **model_args)
     vs = smooth(mesh, vs, smoothing_length)
     vol = np.asarray(mesh.cell_volumes, float)
     eps = 1.0 - vs / vol
