@@ -37,6 +37,12 @@ from dem.timestep import hertz_contact_time, rayleigh_time
 from dem.walls import PlaneWall, box_walls
 
 MIN_STEPS_PER_CONTACT = 20
+
+
+def _round_down(x: float, digits: int = 3) -> float:
+    """x > 0 rounded down to `digits` significant digits (19.99 -> 19.9, not 20)."""
+    scale = 10.0 ** (math.floor(math.log10(x)) - digits + 1)
+    return math.floor(x / scale * (1 + 1e-12)) * scale
 # accepted particle radii [m] and speeds [m/s]: outside them masses underflow or the contact
 # time estimates overflow, and no contact law here applies
 MAX_SPEED = 1e4
@@ -763,11 +769,13 @@ class Simulation:
         s.steps_per_contact = s.min_contact_time / self._dt
         if s.steps_per_contact < MIN_STEPS_PER_CONTACT:
             head = "dt = "
+            # rounded down, so that neither reads as the limit it misses
+            steps = _round_down(s.steps_per_contact)
+            dt_max = _round_down(s.min_contact_time / MIN_STEPS_PER_CONTACT)
             msg = (f"{head}{self._dt:.3g} s resolves the shortest contact ({s.min_contact_time:.3g} s)"
-                   f" with only {s.steps_per_contact:.3g} steps (< {MIN_STEPS_PER_CONTACT}): the "
-                   f"impacts are faster than dt was chosen for; use dt <= "
-                   f"{s.min_contact_time / MIN_STEPS_PER_CONTACT:.3g} s, or set_timestep(fraction, "
-                   "impact_velocity=the fastest approach speed)")
+                   f" with only {steps:.3g} steps (< {MIN_STEPS_PER_CONTACT}): the "
+                   f"impacts are faster than dt was chosen for; use dt <= {dt_max:.3g} s, or "
+                   "set_timestep(fraction, impact_velocity=the fastest approach speed)")
             # once per simulation: a settling bed shortens its shortest contact at every
             # check, and one line per check buries the run's output; stats.warnings keeps
             # the worst

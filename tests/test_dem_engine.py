@@ -254,5 +254,7 @@ def test_under_resolved_contacts_warn_once_with_the_advice():
     kept = [w for w in sim.stats.warnings if "resolves the shortest contact" in w]
     assert len(kept) == 1
     # the kept line reports the worst contact of the whole run, the warning an earlier one
-    assert f"only {sim.stats.steps_per_contact:.3g} steps" in kept[0]
+    from dem.simulation import _round_down
+    assert f"only {_round_down(sim.stats.steps_per_contact):.3g} steps" in kept[0]
+    assert _round_down(19.99) == pytest.approx(19.9) and _round_down(3.4296e-7) == pytest.approx(3.42e-7)
     assert kept[0] != msgs[0]
