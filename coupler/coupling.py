@@ -13,11 +13,15 @@ One coupling step k (t_{k-1} -> t_k, dt_f = coupling_interval x dt_DEM, both che
    weights: at the fluid velocity of t_{k-1} the exchange summed over the cells equals the
    particles' mean drag over the interval to rounding (coupler/exchange.py);
 4. one ``bridge.exchange(k, fields)``: the solver advances t_{k-1} -> t_k and returns the fluid
-   at t_k. Its implicit Ksl term acts at u_k, so it applied Ksl (u_k - u_{k-1}) less than the
-   drag took; that residual is given to each particle's impulse account (with the opposite
-   sign, shared by beta and weight) and so reaches the fluid in the next interval. The account
-   of each interval, fluid applied (from the returned U) + particles' drag impulse + still
-   owed - owed before, is zero to rounding (``last_interval_balance``).
+   at t_k. Its implicit Ksl term acts at u_k, so it applied R_k = sum_c V_c Ksl_c (u_k - u_{k-1})
+   dt_f less than the drag took (the implicit residual, ``last_implicit_residual``). R_k goes to
+   the particles' impulse account (each particle's share w_ic beta_i of its cells', with the
+   opposite sign), so the fluid receives it in the next interval; the account of each interval,
+   fluid applied (from the returned U) + drag impulse + owed after - owed before, is zero to
+   rounding (``last_interval_balance``). A frozen bed is held by something else, which takes
+   R_k (``momentum_residual``): carried there it would, as an explicit source on a fluid that
+   nothing else moves, turn the implicit drag's damping of a disturbance, 1/(1+a) per step
+   (a = Ksl dt_f/(eps rho)), into sqrt(a/(1+a)).
 
 Step 0 is the handshake: the fields of t_0 (with the initial fluid velocity of 0/U) in, the
 initial fluid out. Any failure (BridgeError from a dead or NaN-producing solver, a DEM error)
@@ -40,7 +44,7 @@ from pathlib import Path
 import numpy as np
 
 from . import voidfraction as vf
-from .exchange import exchange_fields, momentum_balance
+from .exchange import exchange_fields, implicit_residual, momentum_balance
 from .forces import FluidForces, check_formulation
 from .interpolation import interpolate
 
@@ -251,7 +255,9 @@ class CoupledRun:
         self.last_balance = 0.0
         self.last_interval_balance = 0.0      # the interval's momentum account, relative
         self.last_fluid_shortfall = 0.0       # |fluid applied + drag impulse| / |drag impulse|
+        self.last_implicit_residual = 0.0     # |R_k| / |drag impulse| of the interval
         self.last_owed = 0.0                  # |momentum still owed to the fluid| / |drag impulse|
+        self.momentum_residual = np.zeros(3)  # [N s] residuals not carried (frozen beds), summed
         self.last_drag_impulse = None         # (n,3) [N s] the particles' drag impulse of the interval
         self.momentum_to_fluid = np.zeros(3)  # [N s] summed over the run: what the solver applied
         self.momentum_from_drag = np.zeros(3)  # [N s] minus the particles' drag impulse, summed
@@ -342,10 +348,11 @@ class CoupledRun:
 
     def _settle_account(self, ex, u_new):
         """After the solver's step: what it applied (at u_new, the returned U) against the
-        particles' drag impulse; the implicit residual becomes the particles' next impulse
-        account, each particle's share w_ic beta_i of the cell's, so the fluid receives it in
-        the next interval. With smoothing the residual is gathered with the smoothing's adjoint
-        (smooth(g V) / V), which keeps the shares' sum equal to the cells' residual."""
+        particles' drag impulse and the implicit residual R; R becomes the particles' next
+        impulse account, each particle's share w_ic beta_i of the cell's, so the fluid receives
+        it in the next interval (not for a frozen bed: held particles take it). With smoothing
+        the residual is gathered with the smoothing's adjoint (smooth(g V) / V), which keeps the
+        shares' sum equal to the cells' residual."""
         dt_f = self.s.fluid_dt
         vol = np.asarray(self.mesh.cell_volumes, float)
         du = np.asarray(u_new, float) - self._u_cell
@@ -364,9 +371,13 @@ class CoupledRun:
         scale = scale if scale > 0 else 1.0
         self.last_interval_balance = float(np.linalg.norm(applied + drag + owed_out - owed_in)) / scale
         self.last_fluid_shortfall = float(np.linalg.norm(applied + drag)) / scale
-        self.last_owed = float(np.linalg.norm(owed_out)) / scale
+        self.last_implicit_residual = float(np.linalg.norm(owed_out)) / scale
         self.momentum_to_fluid += applied
         self.momentum_from_drag -= drag
+        if self.s.frozen:
+            owed_i = np.zeros_like(owed_i)
+            self.momentum_residual += owed_out
+        self.last_owed = float(np.linalg.norm(owed_i.sum(axis=0))) / scale
         self._keep_owed(-owed_i)
         self.sim.set_drag_impulse(-owed_i)
 

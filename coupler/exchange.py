@@ -21,10 +21,12 @@ to rounding, whatever the interpolation: at the fluid velocity the particles fel
 receives exactly the momentum the particles' drag took over the interval.
 
 The solver evaluates -Ksl (u - Us) implicitly at the new velocity u_k, so over the interval
-it applies V_c Ksl_c (u_k - u_c) dt_f less than that (the "implicit residual"). The coupled run
-(coupler/coupling.py) hands that residual to the fluid in the next interval through f
-(:func:`implicit_residual`), so no momentum is lost: what the fluid was given plus what is
-still owed equals what the particles' drag took, to rounding, in every interval.
+it applies V_c Ksl_c (u_k - u_c) dt_f less than that (the implicit residual,
+:func:`implicit_residual`). A particle moving into fluid it has not yet dragged along meets it
+in every interval, so it accumulates; the coupled run (coupler/coupling.py) hands it to the fluid
+in the next interval through the particles' impulse account, and checks from the returned fluid
+velocity that what the fluid was given plus what is still owed equals what the particles' drag
+took, to rounding, in every interval.
 
 Sums run sequentially in entry order (np.bincount): deterministic, no races.
 """

@@ -39,8 +39,10 @@ def test_coupling_consistency():
     # the drag impulse over each interval, measured from the settling particle's momentum
     assert m["settling_engine_impulse_vs_measured_max"] <= 1e-10
     assert m["settling_run_balance"] <= 1e-10
-    # the implicit Ksl residual at 100 DEM steps per fluid step, handed to the next interval
-    assert 1e-4 < m["settling_owed_median"] < 1e-3
+    # the implicit Ksl residual at 100 DEM steps per fluid step (2.5e-4 of the drag per step)
+    # is handed to the next interval: over the run the fluid misses only the last one
+    assert 1e-4 < m["settling_implicit_residual_median"] < 1e-3
+    assert m["settling_run_shortfall"] < 0.2 * m["settling_implicit_residual_median"]
     assert m["solid_volume_error_max"] <= 1e-12
     assert m["file_vs_mpi_x_rel"] <= 1e-12 and m["file_vs_mpi_v_rel"] <= 1e-12
     assert m["serial_vs_2rank_x_rel"] <= 1e-8

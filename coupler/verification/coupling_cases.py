@@ -334,7 +334,7 @@ def settling_interval_impulse(work: Path, interval: int = 100, n_steps: int = 30
     run, br = _coupled(case, sim, s, rho, mu, bridge)
     m = float(sim.state.mass[0])
     dt_f = s.fluid_dt
-    out = {"engine_vs_measured": [], "interval_balance": [], "fluid_shortfall": [], "owed": [],
+    out = {"engine_vs_measured": [], "interval_balance": [], "fluid_shortfall": [], "residual": [],
            "applied": [], "impulse": [], "v": []}
     try:
         run.handshake()
@@ -353,7 +353,7 @@ def settling_interval_impulse(work: Path, interval: int = 100, n_steps: int = 30
             out["engine_vs_measured"].append(float(np.linalg.norm(run.last_drag_impulse[0] - J) / np.linalg.norm(J)))
             out["interval_balance"].append(run.last_interval_balance)
             out["fluid_shortfall"].append(float(np.linalg.norm(applied + J) / np.linalg.norm(J)))
-            out["owed"].append(run.last_owed)
+            out["residual"].append(run.last_implicit_residual)
             out["applied"].append(applied)
             out["impulse"].append(J)
             out["v"].append(float(sim.state.v[0, 2]))
@@ -364,7 +364,8 @@ def settling_interval_impulse(work: Path, interval: int = 100, n_steps: int = 30
     total_j = np.sum(out["impulse"], axis=0)
     total_a = np.sum(out["applied"], axis=0)
     owed = -run.sim.drag_impulse().sum(axis=0)
-    out["run_balance"] = float(np.linalg.norm(total_a + total_j + owed) / np.linalg.norm(total_j))
+    out["run_balance"] = float(np.linalg.norm(total_a + total_j + owed + run.momentum_residual)
+                               / np.linalg.norm(total_j))
     out["run_shortfall"] = float(np.linalg.norm(total_a + total_j) / np.linalg.norm(total_j))
     return out
 
@@ -403,7 +404,8 @@ def coupling_consistency(quick: bool = False) -> dict:
         "settling_interval_balance_max": float(max(q["interval_balance"])),
         "settling_run_balance": q["run_balance"],
         "settling_fluid_shortfall_median": float(np.median(q["fluid_shortfall"])),
-        "settling_owed_median": float(np.median(q["owed"])),
+        "settling_implicit_residual_median": float(np.median(q["residual"])),
+        "settling_run_shortfall": q["run_shortfall"],
     }
     tol = {"momentum_balance_max": 1e-10, "interval_balance_max": 1e-10, "solid_volume_error_max": 1e-12,
            "file_vs_mpi_x_rel": 1e-12, "file_vs_mpi_v_rel": 1e-12, "serial_vs_2rank_x_rel": 1e-8,
