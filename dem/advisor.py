@@ -16,6 +16,11 @@ R* = R, m* = m) it reports, with formulas in :data:`FORMULAS`:
 - Bond number K = pull-off force / weight (JKR 1.5 pi Gamma R*, DMT 2 pi Gamma R*, capillary
   2 pi gamma R cos(theta) for two spheres of radius R);
 - V / V_y, the impact speed over the yield velocity (Thornton 1997);
+- with adhesion: the capture speed V_s below which spheres stick (elastic JKR); with adhesion
+  and yield: the zero-load JKR radius over the yield radius, a0/a_y (> 1: the contact yields
+  under its own adhesion at rest), the speed V_y(JKR) at which a JKR impact reaches a_y (0 when
+  even a sphere touching at rest does) and the capture speed of ``jkr-plastic`` (yielding
+  flattens the contact, which raises its pull-off and the capture speed);
 - the Tabor parameter mu = (R* Gamma^2/(E*^2 z0^3))^(1/3) (z0 = 0.4 nm unless given);
 - the capillary number Ca = eta V / gamma;
 - Stokes numbers St = m* V/(6 pi eta R*^2) for the liquid bridge (ln of the viscous
@@ -43,6 +48,10 @@ K_MATTERS = 0.1               # Bond number above which cohesion changes the pac
 FORMULAS = {
     "K": "pull-off / (m g)",
     "V/V_y": "V / V_y, V_y = sqrt(2 (8/15) E* sqrt(R*) alpha_y^(5/2) / m*)",
+    "V_s": "sqrt(2 0.93548 N_c alpha_f / m*) (elastic JKR capture speed)",
+    "a0/a_y": "(9 pi Gamma R*^2/(2 E*))^(1/3) / (pi p_y R*/(2 E*))",
+    "V_y_jkr": "sqrt(2 W_jkr(a_y) / m*), W_jkr the JKR loading work from touch (0 if <= 0)",
+    "V_s_plastic": "jkr-plastic capture speed: zero rebound work of the flattened JKR branch",
     "tabor": "(R* Gamma^2 / (E*^2 z0^3))^(1/3)",
     "Ca": "eta V / gamma",
     "St_liquid": "m* V / (6 pi eta R*^2)",
@@ -230,9 +239,14 @@ def analyse(si: SceneInput) -> dict:
         mass = 4.0 / 3.0 * math.pi * m.density * m.radius ** 3
         V = si.impact_velocity
         if V is None:
-            V = math.sqrt(2 * si.gravity * 2 * m.radius) if si.gravity > 0 else 1.0
-            result["notes"].append(f"{m.name}: no impact_velocity given; using the free-fall speed "
-                                   f"over one diameter, {V:.3g} m/s")
+            if si.gravity > 0:
+                V = math.sqrt(2 * si.gravity * 2 * m.radius)
+                result["notes"].append(f"{m.name}: no impact_velocity given; using the free-fall "
+                                       f"speed over one diameter, {V:.3g} m/s")
+            else:
+                V = 1.0
+                result["notes"].append(f"{m.name}: no impact_velocity given and no gravity; "
+                                       f"using {V:.3g} m/s")
         V = float(V)
         E_pp = _estar(m.E, m.nu, m.E, m.nu)
         wall = si.wall or {"E": m.E, "nu": m.nu}
@@ -270,6 +284,18 @@ def analyse(si: SceneInput) -> dict:
             vs = {k: adhesion.capture_velocity(Es, Rs, ms, Gam) for k, (Es, Rs, ms) in pairs.items()}
             res["V_s"] = vs
             res["V/V_s"] = {k: V / v for k, v in vs.items()}
+            if py is not None:
+                # the adhesion pulls the contact beyond the Hertzian one: it may yield at speeds
+                # far below V_y, or at rest (a0 > a_y); compare with the JKR radius
+                py_ = float(py)
+                res["a0/a_y"] = {k: adhesion.jkr_constants(Es, Rs, Gam)["a0"]
+                                 / (math.pi * py_ * Rs / (2.0 * Es)) for k, (Es, Rs, _) in pairs.items()}
+                res["V_y_jkr"] = {k: adhesion.jkr_yield_velocity(Es, Rs, ms, Gam, py_)
+                                  for k, (Es, Rs, ms) in pairs.items()}
+                res["V_s_plastic"] = {k: adhesion.jkr_plastic_capture_velocity(Es, Rs, ms, Gam, py_)
+                                      for k, (Es, Rs, ms) in pairs.items()}
+                res["V/V_s_plastic"] = {k: V / v if v > 0 else math.inf
+                                        for k, v in res["V_s_plastic"].items()}
             c = adhesion.jkr_constants(E_pp, 0.5 * m.radius, Gam)
             k_jkr = 18.0 * c["N_c"] * 0.5 * m.radius / (5.0 * c["a0"] ** 2)
             dt["adhesion"] = min(c["alpha_f"] / (50.0 * V),
@@ -305,34 +331,74 @@ def _choose(res: dict, m: MaterialInput) -> dict:
     """The laws per slot with the reason for each."""
     why = []
     K = max(res["K"].values(), default=0.0)
-    plastic_on = "V/V_y" in res and max(res["V/V_y"].values()) > 1.0
-    adhesive = "adhesion" in res["pull_off"] and (res["K"].get("adhesion", 0.0) > K_MATTERS
-                                                  or min(res["V/V_s"].values()) < 10.0)
-    if plastic_on:
+    weightless = res["weight"] <= 0.0
+    V = res["inputs"]["impact_velocity"]
+    has_adh = "adhesion" in res["pull_off"]
+    # with adhesion the contact yields at a lower speed than V_y (or at rest): the JKR radius
+    # decides, and then the capture speed is that of the flattened contact
+    adh_yield = has_adh and "V_y_jkr" in res and V > min(res["V_y_jkr"].values())
+    vs_key = "V/V_s_plastic" if adh_yield else "V/V_s"
+    K_adh = res["K"].get("adhesion")
+    adhesive = has_adh and (weightless or K_adh > K_MATTERS or min(res[vs_key].values()) < 10.0)
+    if adhesive and "V_y_jkr" in res:
+        plastic_on = adh_yield
+    else:
+        plastic_on = "V/V_y" in res and max(res["V/V_y"].values()) > 1.0
+    if adhesive and "V_y_jkr" in res:
+        r0 = max(res["a0/a_y"].values())
+        if r0 > 1.0:
+            why.append(f"the contact yields under its own adhesion: the zero-load JKR radius is "
+                       f"a0 = {r0:.3g} a_y (the Hertzian part of the centre pressure, "
+                       f"2 E* a0/(pi R*), is {r0:.3g} p_y), so a sphere at rest flattens")
+        elif adh_yield and min(res["V_y_jkr"].values()) == 0.0:
+            why.append(f"a sphere touching at rest overshoots the yield radius (a0 = {r0:.3g} a_y): "
+                       f"the adhesion alone makes the contact yield")
+        elif adh_yield:
+            why.append(f"JKR impacts reach the yield radius above V_y(JKR) = "
+                       f"{min(res['V_y_jkr'].values()):.3g} m/s < V (without adhesion V_y = "
+                       f"{min(res['V_y'].values()):.3g} m/s)")
+        else:
+            why.append(f"JKR impacts stay below the yield radius: V < V_y(JKR) = "
+                       f"{min(res['V_y_jkr'].values()):.3g} m/s (a0 = {r0:.3g} a_y): elastic")
+        raised = any(res["V_s_plastic"][k] > res["V_s"][k] * (1.0 + 1e-9) for k in res["V_s"]) \
+            if adh_yield else False
+        if adh_yield and not raised:
+            why.append("the capture speed is the elastic one: impacts at V_s stay below the "
+                       "yield radius")
+        elif adh_yield:
+            why.append("yielding raises the capture speed: " + ", ".join(
+                f"{k} {res['V_s_plastic'][k]:.4g} m/s (jkr-plastic) against {res['V_s'][k]:.4g} "
+                f"m/s (jkr)" for k in res["V_s"]))
+    elif plastic_on:
         why.append(f"impacts reach {max(res['V/V_y'].values()):.3g} V_y: plastic dissipation "
                    f"sets the restitution (Thornton 1997)")
     elif "V/V_y" in res:
         why.append(f"impacts stay below the yield velocity ({max(res['V/V_y'].values()):.3g} V_y): "
                    f"elastic")
+    k_txt = ("no gravity: nothing opposes the adhesion (Bond number undefined)" if weightless
+             else f"K = {K_adh:.3g}" if K_adh is not None else "")
     if adhesive:
         reg = res["adhesion_regime"]
         normal = ("jkr-plastic" if plastic_on else "jkr") if reg != "dmt" else "dmt"
-        why.append(f"cohesion matters: K = {res['K']['adhesion']:.3g}, V/V_s = "
-                   f"{min(res['V/V_s'].values()):.3g}; Tabor mu = {res['tabor']['particle-particle']:.3g}"
+        why.append(f"cohesion matters: {k_txt}, {vs_key.replace('_plastic', ' (jkr-plastic)')} = "
+                   f"{min(res[vs_key].values()):.3g}; Tabor mu = {res['tabor']['particle-particle']:.3g}"
                    f" -> {reg.upper()}" + (" (Maugis regime: JKR is the nearer limit)" if reg == "maugis" else ""))
         tangential = "savkoor-briggs" if normal != "dmt" else "none"
         damping = "none"
     else:
-        if "adhesion" in res["pull_off"]:
-            why.append(f"adhesion negligible: K = {res['K']['adhesion']:.3g} <= {K_MATTERS}, "
-                       f"V >= 10 V_s")
+        if has_adh:
+            why.append(f"adhesion negligible: {k_txt} <= {K_MATTERS}, V >= 10 V_s")
         normal = "thornton-plastic" if plastic_on else "hertz"
         tangential = "mindlin-deresiewicz"
         damping = "none" if plastic_on else ("thornton" if m.extra.get("restitution", 1.0) < 1.0 else "none")
+    capture = None
+    if normal in ("jkr", "jkr-plastic"):
+        capture = res["V_s_plastic"] if normal == "jkr-plastic" else res["V_s"]
     bridge = "none"
     if "capillary" in res["pull_off"] or "St_liquid" in res:
         bridge = "liquid-bridge"
-        msg = f"pendular liquid: capillary K = {res['K'].get('capillary', 0.0):.3g}"
+        msg = ("pendular liquid: capillary K = " + (f"{res['K']['capillary']:.3g}"
+               if "capillary" in res["K"] else "undefined (no gravity or no surface tension)"))
         if "St_liquid" in res:
             msg += (f", St = {res['St_liquid']:.3g} (a viscous approach from gap h stops at "
                     f"h exp(-St))")
@@ -346,6 +412,7 @@ def _choose(res: dict, m: MaterialInput) -> dict:
         why.append("dry, cohesionless contacts" if not res["pull_off"] else "")
     dt_active = {k: v for k, v in res["dt"].items()}
     return {"normal": normal, "damping": damping, "tangential": tangential, "bridge": bridge,
+            "capture_velocity": capture,
             "dt": min(dt_active.values()), "dt_limited_by": min(dt_active, key=dt_active.get),
             "why": [w for w in why if w]}
 
@@ -363,12 +430,20 @@ def format_report(result: dict) -> str:
                      f"E = {i['E']:.4g} Pa, nu = {i['nu']:.3g}, V = {i['impact_velocity']:.4g} m/s")
         lines.append(f"  weight m g = {r['weight']:.4g} N")
         for k, v in r["pull_off"].items():
-            lines.append(f"  pull-off ({k}) = {v:.4g} N -> Bond number K = {r['K'][k]:.4g}")
+            lines.append(f"  pull-off ({k}) = {v:.4g} N -> " + (
+                f"Bond number K = {r['K'][k]:.4g}" if k in r["K"]
+                else "no gravity: Bond number undefined"))
         if not r["pull_off"]:
             lines.append("  Bond number K = 0 (no interface_energy / liquid given)")
-        for key in ("V/V_y", "V/V_s", "tabor"):
+        for key in ("V/V_y", "V/V_s", "tabor", "a0/a_y"):
             if key in r:
                 lines.append(f"  {key:6s} " + ", ".join(f"{k}: {v:.4g}" for k, v in r[key].items()))
+        for key, what in (("V_s", "capture speed V_s [m/s] (elastic, jkr)"),
+                          ("V_s_plastic", "capture speed V_s [m/s] with yield (jkr-plastic)"),
+                          ("V_y_jkr", "yield velocity with adhesion V_y(JKR) [m/s]")):
+            if key in r:
+                lines.append(f"  {what}: " + ", ".join(f"{k} {v:.4g}" for k, v in r[key].items())
+                             + f"   [{FORMULAS[key]}]")
         for key in ("Ca", "St_liquid", "St_gas", "tau_p"):
             if key in r:
                 lines.append(f"  {key} = {r[key]:.4g}   [{FORMULAS[key]}]")
@@ -378,6 +453,9 @@ def format_report(result: dict) -> str:
         lines.append(f"  choose: normal={c['normal']} damping={c['damping']} "
                      f"tangential={c['tangential']} bridge={c['bridge']}; dt <= {c['dt']:.3g} s "
                      f"({c['dt_limited_by']})")
+        if c.get("capture_velocity"):
+            lines.append(f"  capture speed of {c['normal']}: " + ", ".join(
+                f"{k} {v:.4g} m/s" for k, v in c["capture_velocity"].items()))
         for w in c["why"]:
             lines.append(f"    because {w}")
     for n in result["notes"]:

@@ -3,5 +3,6 @@
 # Prints the dimensionless numbers, time steps and contact-law choice of dem/advisor.py.
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-cd "$ROOT"
+# no cd: CASE is relative to the caller's directory; PYTHONPATH finds dem from anywhere
+export PYTHONPATH="$ROOT${PYTHONPATH:+:$PYTHONPATH}"
 exec "$ROOT/.venv/bin/python" -m dem.advisor "$@"

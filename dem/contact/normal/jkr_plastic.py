@@ -65,6 +65,41 @@ def jkr_plastic_normal(alpha, vn, Rs, ms, pp, h):
     return nh - 2.0 * E * c * a * s, kn, a, True
 
 
+def jkr_plastic_energy(alpha, Rs, pp, h):
+    """Stored elastic plus surface energy [J]: the work the unloading branch through the
+    present state returns, counted from the point where that branch crosses alpha = alpha_p.
+
+    The unloading/reloading branch is JKR with radius R_p about alpha_p:
+    alpha - alpha_p = a^2/R_p - c sqrt(a), N = 4 E* a^3/(3 R_p) - 2 E* c a^(3/2),
+    c = sqrt(2 pi Gamma/E*). Integrating N d(alpha) along it,
+
+        U(a) = u(a) - u(a_j),  u(a) = 8 E* a^5/(15 R_p^2) - (4/3) E* c a^(7/2)/R_p + pi Gamma a^2,
+
+    a_j = (2/3)^(2/3) a0(R_p), a0(R_p)^3 = 9 pi Gamma R_p^2/(2 E*), the stable-branch radius at
+    alpha = alpha_p. On the virgin curve the present state is the top of its own unloading
+    branch (the kernel stores R_p, alpha_p of it), so U is what unloading would return; the
+    plastic work is the drop of U as R_p and alpha_p move on loading. A contact that has not
+    yielded has R_p = R*, alpha_p = 0: U is ``jkr``'s energy, zero at first touch."""
+    if h[H_jp_on] == 0.0:
+        return 0.0
+    E = pp[P_Estar]
+    G = pp[P_interface_energy]
+    c = math.sqrt(2.0 * math.pi * G / E)
+    rp = h[H_jp_rp]
+    ap = h[H_jp_ap]
+    if rp <= 0.0:
+        rp = Rs
+        ap = 0.0
+    s = jkr_root(alpha - ap, rp, c)
+    if s < 0.0:
+        return 0.0
+    a = s * s
+    aj = (2.0 / 3.0) ** (2.0 / 3.0) * (4.5 * math.pi * G * rp * rp / E) ** (1.0 / 3.0)
+    u = 8.0 * E * a ** 5 / (15.0 * rp * rp) - 4.0 / 3.0 * E * c * a ** 3.5 / rp + math.pi * G * a * a
+    uj = 8.0 * E * aj ** 5 / (15.0 * rp * rp) - 4.0 / 3.0 * E * c * aj ** 3.5 / rp + math.pi * G * aj * aj
+    return u - uj
+
+
 def _derive(p, ctx):
     check_interface_energy(p)
     check_yield_pressure(p)
@@ -80,6 +115,7 @@ def _reach(p, ctx):
 register(ContactLaw(slot="normal", name="jkr-plastic", kernel=jkr_plastic_normal,
                     helpers=(jkr_root,), params=("Estar", "interface_energy", "yield_pressure"),
                     history=("jp_on", "jp_amax", "jp_rp", "jp_ap"), derive=_derive,
-                    reach=_reach, cohesive=True, contact_time=thornton_plastic_contact_time,
+                    reach=_reach, cohesive=True, energy=jkr_plastic_energy,
+                    contact_time=thornton_plastic_contact_time,
                     doc="adhesive elastic-perfectly plastic normal contact (Thornton & Ning 1998)"))
 register_preset("jkr-plastic", normal="jkr-plastic", tangential="savkoor-briggs")

@@ -15,5 +15,10 @@ def no_normal(alpha, vn, Rs, ms, pp, h):
     return 0.0, 0.0, math.sqrt(Rs * alpha), True
 
 
-register(ContactLaw(slot="normal", name="none", kernel=no_normal,
+def no_normal_energy(alpha, Rs, pp, h):
+    """No solid force, so no stored energy [J]."""
+    return 0.0
+
+
+register(ContactLaw(slot="normal", name="none", kernel=no_normal, energy=no_normal_energy,
                     doc="no solid normal force (bridge-only scenes)"))

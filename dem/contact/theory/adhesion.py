@@ -212,3 +212,115 @@ def jkr_plastic_unloading(a_max: float, E: float, R: float, Gamma: float, p_y: f
             "N_max": N_h - math.sqrt(8.0 * math.pi * Gamma * E * a_max ** 3),
             "R_p": R_p, "alpha_p": alpha_p, "N_pull_off": cp["N_c"],
             "alpha_break": alpha_p - cp["alpha_f"], "N_break": cp["N_f"]}
+
+
+def jkr_work(a, E: float, R: float, Gamma: float):
+    """Work [J] done on a JKR contact of radius of curvature R [m] along its stable branch,
+    integral of N d(alpha) from the jump-in radius a_jump to a [m]. With
+    N = 4E*a^3/(3R) - sqrt(8 pi Gamma E* a^3), alpha = a^2/R - sqrt(2 pi Gamma a/E*):
+
+        W(a) = w(a) - w(a_jump),  w(a) = 8 E* a^5/(15 R^2) - (4/3) sqrt(2 pi Gamma E*) a^(7/2)/R
+                                         + pi Gamma a^2,
+
+    the same as N_c a0^2/R (F(x) - F(x_jump)) of the module docstring."""
+    a = np.asarray(a, dtype=float)
+    aj = X_JUMP * (4.5 * math.pi * Gamma * R * R / E) ** (1.0 / 3.0)
+    k = math.sqrt(2.0 * math.pi * Gamma * E)
+
+    def w(x):
+        return 8.0 * E * x ** 5 / (15.0 * R * R) - 4.0 / 3.0 * k * x ** 3.5 / R + math.pi * Gamma * x * x
+    return w(a) - w(aj)
+
+
+def jkr_plastic_loading_work(a_star, E: float, R: float, Gamma: float, p_y: float):
+    """Work [J] done on a jkr-plastic contact on first loading from touch (alpha = 0, radius
+    a_jump) to contact radius a_star [m]: the virgin curve alpha = a^2/R* - sqrt(2 pi Gamma
+    a/E*), N = N'(a) - sqrt(8 pi Gamma E* a^3), N' Hertzian up to a_y and
+    N_y + pi p_y (a^2 - a_y^2) beyond. Closed form: for N' = A + B a^2 the antiderivative of
+    N' d(alpha) is A a^2/R* - A c a^(1/2) + B a^4/(2R*) - B c a^(5/2)/5 (c = sqrt(2 pi Gamma/E*)),
+    the punch term adds -(8/7) E* c a^(7/2)/R* + pi Gamma a^2."""
+    a_star = np.asarray(a_star, dtype=float)
+    a_y = math.pi * p_y * R / (2.0 * E)
+    aj = X_JUMP * (4.5 * math.pi * Gamma * R * R / E) ** (1.0 / 3.0)
+    c = math.sqrt(2.0 * math.pi * Gamma / E)
+    A = 4.0 * E * a_y ** 3 / (3.0 * R) - math.pi * p_y * a_y * a_y
+    B = math.pi * p_y
+
+    def w_pl(x):
+        return (A * x * x / R - A * c * np.sqrt(x) + B * x ** 4 / (2.0 * R) - B * c * x ** 2.5 / 5.0
+                - 8.0 / 7.0 * E * c * x ** 3.5 / R + math.pi * Gamma * x * x)
+    el = jkr_work(np.minimum(a_star, max(a_y, aj)), E, R, Gamma)
+    lo = max(a_y, aj)
+    return np.where(a_star > lo, el + w_pl(np.maximum(a_star, lo)) - w_pl(lo), el)
+
+
+def jkr_plastic_rebound_energy(a_star: float, E: float, R: float, Gamma: float,
+                               p_y: float) -> float:
+    """Work [J] the unloading branch from contact radius a_star [m] returns down to the break:
+    W_Rp(a_star) - W_Rp(a_f(R_p)) with :func:`jkr_work` at the flattened radius R_p
+    (:func:`jkr_plastic_unloading`). Negative: a sphere at rest at a_star cannot get out."""
+    R_p = jkr_plastic_unloading(a_star, E, R, Gamma, p_y)["R_p"]
+    a_f = X_BREAK * (4.5 * math.pi * Gamma * R_p * R_p / E) ** (1.0 / 3.0)
+    return float(jkr_work(a_star, E, R_p, Gamma) - jkr_work(a_f, E, R_p, Gamma))
+
+
+def _a_star_at_rest(E, R, Gamma, p_y):
+    """Largest radius a sphere touching at zero speed reaches (loading work back to 0)."""
+    c = jkr_constants(E, R, Gamma)
+    f = lambda a: float(jkr_plastic_loading_work(a, E, R, Gamma, p_y))
+    hi = 2.0 * c["a0"]
+    while f(hi) <= 0.0:
+        hi *= 2.0
+    # N < 0 up to a0 at least (yield only lowers N'), so the loading work is negative there
+    return optimize.brentq(f, c["a0"], hi, xtol=1e-15 * hi, rtol=1e-14)
+
+
+def jkr_plastic_impact(v: float, E: float, R: float, m: float, Gamma: float,
+                       p_y: float) -> dict:
+    """Normal impact of jkr-plastic spheres at relative speed v [m/s] >= 0 (no damping):
+    (1/2) m* v^2 = loading work to a_star, then the rebound energy of the unloading branch.
+    Returns ``{"a_star" [m], "R_p" [m], "rebound" [J], "e"}`` (e = 0 when captured)."""
+    _check(m=m)
+    ke = 0.5 * m * v * v
+    lo = _a_star_at_rest(E, R, Gamma, p_y)
+    f = lambda a: float(jkr_plastic_loading_work(a, E, R, Gamma, p_y)) - ke
+    hi = 2.0 * lo
+    while f(hi) <= 0.0:
+        hi *= 2.0
+    a_star = lo if ke == 0.0 else optimize.brentq(f, lo, hi, xtol=1e-15 * hi, rtol=1e-14)
+    reb = jkr_plastic_rebound_energy(a_star, E, R, Gamma, p_y)
+    return {"a_star": a_star, "R_p": jkr_plastic_unloading(a_star, E, R, Gamma, p_y)["R_p"],
+            "rebound": reb, "e": math.sqrt(reb / ke) if reb > 0.0 and ke > 0.0 else 0.0}
+
+
+def jkr_plastic_capture_velocity(E: float, R: float, m: float, Gamma: float,
+                                 p_y: float) -> float:
+    """Relative normal speed [m/s] below which jkr-plastic spheres stick: the speed whose
+    loading radius a_star has zero rebound energy (:func:`jkr_plastic_rebound_energy`),
+    found on the loading curve from the sphere touching at rest outwards. With
+    p_y -> inf it is :func:`capture_velocity`."""
+    _check(m=m, p_y=p_y)
+    lo = _a_star_at_rest(E, R, Gamma, p_y)
+    g = lambda a: jkr_plastic_rebound_energy(a, E, R, Gamma, p_y)
+    if g(lo) >= 0.0:
+        return 0.0
+    hi = 1.5 * lo
+    while g(hi) < 0.0:
+        lo, hi = hi, 1.5 * hi
+    a_c = optimize.brentq(g, lo, hi, xtol=1e-15 * hi, rtol=1e-14)
+    return math.sqrt(2.0 * float(jkr_plastic_loading_work(a_c, E, R, Gamma, p_y)) / m)
+
+
+def jkr_yield_velocity(E: float, R: float, m: float, Gamma: float, p_y: float) -> float:
+    """Relative normal speed [m/s] at which an elastic JKR impact reaches the yield radius
+    a_y = pi p_y R*/(2 E*) (Hertzian part of the centre pressure = p_y): sqrt(2 W(a_y)/m*)
+    with :func:`jkr_work`; 0 when a sphere touching at rest already gets there (the
+    adhesion alone pulls the contact past a_y; a_y < a0, the zero-load radius, is the
+    static case). Always below the non-adhesive :func:`dem.contact.theory.plastic.yield_velocity`."""
+    _check(m=m, p_y=p_y)
+    a_y = math.pi * p_y * R / (2.0 * E)
+    c = jkr_constants(E, R, Gamma)
+    if a_y <= c["a0"]:
+        return 0.0
+    w = float(jkr_work(a_y, E, R, Gamma))
+    return math.sqrt(2.0 * w / m) if w > 0.0 else 0.0
