@@ -224,3 +224,26 @@ def test_stuck_jkr_plastic_sphere_conserves_kinetic_plus_elastic_energy():
     ke0 = 0.5 * MASS * v0 ** 2
     assert np.ptp(total) < 1e-5 * ke0            # measured 4.6e-7 (dt = 1e-10 s)
     assert abs(np.mean(total)) > 1e-2 * ke0          # not the 0 of a law without energy
+
+
+def test_yield_radius_ratio_conversion_through_the_kernel():
+    """A yield-radius ratio r (a_y = r R_i, LIGGGHTS' yield_ratio) converted with
+    yield_pressure_from_radius makes the jkr-plastic kernel yield at that radius; the net-pressure
+    form (LIGGGHTS' yield stress) converts back to the same p_y."""
+    r = 0.02
+    mat = dem.Material("g", E=E, nu=NU, density=RHO, friction=0.3)
+    for wall, Rs in ((True, R), (False, R / 2)):
+        a_y = r * R
+        py = ad.yield_pressure_from_radius(a_y, E_STAR, Rs)
+        assert ad.yield_radius(E_STAR, Rs, py) == pytest.approx(a_y, rel=1e-14)
+        p_net = float(ad.net_centre_pressure(a_y, E_STAR, Rs, GAM))
+        assert p_net < py
+        assert ad.yield_pressure_from_net_pressure(p_net, E_STAR, Rs, GAM) == pytest.approx(py, rel=1e-10)
+        for f, yielded in ((0.999, False), (1.001, True)):
+            p = dem.ContactProbe(materials=(mat, mat), wall=wall, radius=(R, R),
+                                 normal="jkr-plastic", tangential="savkoor-briggs",
+                                 interface_energy=GAM, yield_pressure=py)
+            al = float(ad.jkr_overlap(f * a_y, E_STAR, Rs, GAM))
+            for x in np.linspace(1e-15, al, 50):
+                p.step(x, 1.0)
+            assert (p.history["jp_rp"] > Rs * (1 + 1e-9)) is yielded, (wall, f)

@@ -324,3 +324,43 @@ def jkr_yield_velocity(E: float, R: float, m: float, Gamma: float, p_y: float) -
         return 0.0
     w = float(jkr_work(a_y, E, R, Gamma))
     return math.sqrt(2.0 * w / m) if w > 0.0 else 0.0
+
+
+def yield_radius(E: float, R: float, p_y: float) -> float:
+    """a_y = pi p_y R*/(2 E*) [m]: the contact radius at which the Hertzian part of the centre
+    pressure, 2 E* a/(pi R*), reaches ``yield_pressure`` p_y [Pa] (the jkr-plastic criterion)."""
+    _check(E=E, R=R, p_y=p_y)
+    return math.pi * p_y * R / (2.0 * E)
+
+
+def yield_pressure_from_radius(a_y: float, E: float, R: float) -> float:
+    """``yield_pressure`` p_y = 2 E* a_y/(pi R*) [Pa] that makes a contact of reduced radius R*
+    yield at contact radius a_y [m], e.g. a_y = r R_i for a yield-radius ratio r of particle
+    radius R_i (LIGGGHTS ``yield_ratio``), or a_y = r a0 for a ratio to the zero-load JKR
+    radius a0 = (9 pi Gamma R*^2/(2 E*))^(1/3)."""
+    _check(a_y=a_y, E=E, R=R)
+    return 2.0 * E * a_y / (math.pi * R)
+
+
+def net_centre_pressure(a, E: float, R: float, Gamma: float):
+    """Net JKR pressure at the centre of a contact of radius a [m]: Hertzian part minus the
+    flat punch, 2 E* a/(pi R*) - sqrt(2 Gamma E*/(pi a)) [Pa]; it grows monotonically with a."""
+    a = np.asarray(a, dtype=float)
+    return 2.0 * E * a / (math.pi * R) - np.sqrt(2.0 * Gamma * E / (math.pi * a))
+
+
+def yield_pressure_from_net_pressure(p_net: float, E: float, R: float, Gamma: float) -> float:
+    """``yield_pressure`` [Pa] equivalent to a limit p_net [Pa] on the net JKR centre pressure
+    (the form LIGGGHTS' ``thornton_ning`` uses): the radius a_y where
+    :func:`net_centre_pressure` reaches p_net, then 2 E* a_y/(pi R*). Larger than p_net by
+    sqrt(2 Gamma E*/(pi a_y))."""
+    _check(E=E, R=R, Gamma=Gamma)
+    a0 = jkr_constants(E, R, Gamma)["a0"]
+    f = lambda a: float(net_centre_pressure(a, E, R, Gamma)) - p_net
+    lo, hi = 1e-6 * a0, a0
+    while f(hi) < 0.0:
+        hi *= 2.0
+    if f(lo) > 0.0:
+        raise ValueError(f"p_net must exceed the net centre pressure at 1e-6 a0, got {p_net!r} Pa")
+    a_y = optimize.brentq(f, lo, hi, xtol=1e-15 * hi, rtol=1e-14)
+    return 2.0 * E * a_y / (math.pi * R)
