@@ -229,8 +229,11 @@ def periodic_images(mesh, x, radius, periodic):
 
 
 def _normalised(rows, cells, vols, n) -> ParticleWeights:
+    # the 8-corner differences of the exact overlaps can be -1e-20 m^3 where a sphere barely
+    # touches a cell: a weight must not be negative (it would make that cell's Ksl < 0)
+    vols = np.maximum(vols, 0.0)
     tot = np.bincount(rows, vols, n)
-    keep = tot[rows] > 0
+    keep = (tot[rows] > 0) & (vols > 0)
     rows, cells, vols = rows[keep], cells[keep], vols[keep]
     return ParticleWeights(rows=rows, cells=cells, w=vols / tot[rows], n_particles=n)
 

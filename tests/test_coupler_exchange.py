@@ -79,6 +79,7 @@ def test_drag_is_divided_among_cells_like_the_particle_volume(model):
     w = res.weights
     vp = 4.0 / 3.0 * math.pi * r**3
     assert np.allclose(np.bincount(w.rows, w.w, len(x)), 1.0, rtol=0, atol=1e-14)
+    assert w.w.min() > 0.0          # never negative, even where a sphere barely touches a cell
     if model != "centre":
         # the solid volume is the weights times the particle volume (inside the mesh)
         frac = np.bincount(w.rows, w.w, len(x))
