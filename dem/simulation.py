@@ -485,6 +485,7 @@ class Simulation:
         width = self._km.width
         hist = np.empty((P, width))
         out = np.zeros((P, 8))
+        live = np.zeros(P, np.uint8)
         tc = np.empty(P)
         knb.transfer_pairs(nb["ptr"], nb["idx"], nb["p1"], nb["p2"], old_pid, old_row,
                            nb["hist"], nb["out"][:, 7].copy(), st.pid, p1, p2, hist, tc)
@@ -501,12 +502,14 @@ class Simulation:
                          woff, wp, ww)
         whist = np.empty((W, width))
         wout = np.zeros((W, 8))
+        wlive = np.zeros(W, np.uint8)
         wtc = np.empty(W)
         knb.transfer_walls(nb["wptr"], nb["ww"], old_row, nb["whist"], nb["wout"][:, 7].copy(),
                            st.pid, wp, ww, whist, wtc)
         wout[:, 7] = wtc
-        nb.update(p1=p1, p2=p2, hist=hist, out=out, ptr=ptr, idx=idx, wp=wp, ww=ww,
-                  whist=whist, wout=wout, wptr=woff, hist_names=self._km.history_names)
+        nb.update(p1=p1, p2=p2, hist=hist, out=out, live=live, ptr=ptr, idx=idx, wp=wp, ww=ww,
+                  whist=whist, wout=wout, wlive=wlive, wptr=woff,
+                  hist_names=self._km.history_names)
         st.x_build[...] = st.x
         self._wall_travel = np.zeros(1)
         self._disp2 = np.empty(n)
@@ -520,14 +523,15 @@ class Simulation:
                 self.gravity, self._dt, st.x_build, self.periodic_lo, self.periodic,
                 self._disp2, 0.5 * self.skin, self._wall_travel, self._wall_speed,
                 nb["p1"], nb["p2"], self._matpair, self._pair_params_arr, self._pair_model,
-                nb["hist"], nb["out"], nb["ptr"], nb["idx"], nb["wp"], nb["ww"],
+                nb["hist"], nb["out"], nb["live"], nb["ptr"], nb["idx"], nb["wp"], nb["ww"],
                 self._wall_point, self._wall_normal, self._wall_vel, self._wall_mat,
-                nb["whist"], nb["wout"], nb["wptr"])
+                nb["whist"], nb["wout"], nb["wlive"], nb["wptr"])
 
     def _gather(self, do_kick: bool) -> None:
         st, nb = self.state, self._nb
         kint.gather_kick(st.force, st.torque, st.v, st.omega, st.mass, st.inertia, st.radius,
-                         nb["ptr"], nb["idx"], nb["out"], nb["wptr"], nb["wout"], self.gravity,
+                         nb["ptr"], nb["idx"], nb["out"], nb["live"], nb["wptr"], nb["wout"],
+                         nb["wlive"], self.gravity,
                          st.external_force, st.drag_beta, st.u_fluid, self._has_drag,
                          0.5 * self._dt, do_kick)
 
@@ -536,11 +540,11 @@ class Simulation:
         st, nb, mod = self.state, self._nb, self._km.module
         mod.pair_forces(st.x, st.v, st.omega, st.radius, st.mass, st.material, nb["p1"],
                         nb["p2"], self._matpair, self._pair_params_arr, self._pair_model,
-                        nb["hist"], nb["out"], self.periodic, 0.0)
+                        nb["hist"], nb["out"], nb["live"], self.periodic, 0.0)
         mod.wall_forces(st.x, st.v, st.omega, st.radius, st.mass, st.material, nb["wp"],
                         nb["ww"], self._wall_point, self._wall_normal, self._wall_vel,
                         self._wall_mat, self._matpair, self._pair_params_arr, self._pair_model,
-                        nb["whist"], nb["wout"], 0.0)
+                        nb["whist"], nb["wout"], nb["wlive"], 0.0)
         for fcb in self._force_callbacks:
             fcb(self)
         self._gather(False)
@@ -633,11 +637,12 @@ class Simulation:
         dx, d = self._pair_vectors()
         n = dx / np.where(d > 0, d, 1.0)[:, None]
         alpha = st.radius[nb["p1"]] + st.radius[nb["p2"]] - d
-        F = nb["out"][:, :3]
+        # a row whose pair carried no force at the last step was not written: stale
+        F = np.where(nb["live"][:, None] != 0, nb["out"][:, :3], 0.0)
         dw = self._wall_distances()
         wn = self._wall_normal[nb["ww"]]
         walpha = st.radius[nb["wp"]] - dw
-        WF = nb["wout"][:, :3]
+        WF = np.where(nb["wlive"][:, None] != 0, nb["wout"][:, :3], 0.0)
         i = np.concatenate([nb["p1"], nb["wp"]]).astype(np.int64)
         j = np.concatenate([nb["p2"], -1 - nb["ww"].astype(np.int64)])
         normal = np.concatenate([n, wn])
@@ -698,7 +703,8 @@ class Simulation:
         """Atomic npz restart: state, neighbour lists, history, stats, the whole scene."""
         self._prepare()
         arrays = {f"state_{k}": v for k, v in self.state.arrays().items()}
-        for k in ("p1", "p2", "hist", "out", "ptr", "idx", "wp", "ww", "whist", "wout", "wptr"):
+        for k in ("p1", "p2", "hist", "out", "live", "ptr", "idx", "wp", "ww", "whist", "wout",
+                  "wlive", "wptr"):
             arrays[f"nb_{k}"] = self._nb[k]
         arrays["wall_point"] = self._wall_point
         arrays["wall_travel"] = self._wall_travel
@@ -745,6 +751,11 @@ class Simulation:
             sim._nb = {k: np.ascontiguousarray(z[f"nb_{k}"]) for k in
                        ("p1", "p2", "hist", "out", "ptr", "idx", "wp", "ww", "whist", "wout",
                         "wptr")}
+            for k, rows in (("live", "out"), ("wlive", "wout")):
+                # restarts written before the live flags hold zeros in the rows of pairs
+                # without force: reading every row sums the same
+                sim._nb[k] = (np.ascontiguousarray(z[f"nb_{k}"]) if f"nb_{k}" in z.files
+                              else np.ones(sim._nb[rows].shape[0], np.uint8))
             sim._nb["hist_names"] = sim._km.history_names
             sim._wall_point = np.ascontiguousarray(z["wall_point"])
             sim._wall_travel = np.ascontiguousarray(z["wall_travel"])
@@ -756,6 +767,7 @@ class Simulation:
 def _empty_lists(width: int) -> dict:
     e32 = np.empty(0, np.int32)
     return {"p1": e32, "p2": e32.copy(), "hist": np.zeros((0, width)), "out": np.zeros((0, 8)),
-            "ptr": np.zeros(1, np.int64), "idx": np.empty(0, np.int32), "wp": e32.copy(),
-            "ww": e32.copy(), "whist": np.zeros((0, width)), "wout": np.zeros((0, 8)),
-            "wptr": np.zeros(1, np.int64), "hist_names": ()}
+            "live": np.zeros(0, np.uint8), "ptr": np.zeros(1, np.int64),
+            "idx": np.empty(0, np.int32), "wp": e32.copy(), "ww": e32.copy(),
+            "whist": np.zeros((0, width)), "wout": np.zeros((0, 8)),
+            "wlive": np.zeros(0, np.uint8), "wptr": np.zeros(1, np.int64), "hist_names": ()}

@@ -53,10 +53,9 @@ def test_jkr_probe_follows_stable_branch_and_energy():
     assert p.step(-1.001 * c["alpha_f"], -1.0)[2] is False
     # energy of the law = integral of N d(alpha) from first touch (quadrature of the theory)
     from scipy import integrate
-    km = p.km
     p2 = probe(normal="jkr", tangential="savkoor-briggs", interface_energy=0.1)
     p2.step(1e-15, 1.0)
-    e_law = km.module.contact_energy(0, c["alpha_f"], R, p2.pp, p2.h)
+    e_law = p2.energy(c["alpha_f"])
     e_ref = integrate.quad(lambda a: ad.jkr_force_from_overlap(a, E_STAR, R, 0.1), 0.0,
                            c["alpha_f"], epsrel=1e-11)[0]
     assert e_law == pytest.approx(e_ref, rel=1e-7)

@@ -10,6 +10,7 @@ modification time). See docs/contact-laws.md.
 """
 from __future__ import annotations
 
+import ast
 import hashlib
 import importlib.util
 import inspect
@@ -22,7 +23,70 @@ from pathlib import Path
 
 from dem.contact.registry import BUILTIN_PARAMS, ENGINE_HISTORY, SLOTS, ContactLaw, get_law
 
-TEMPLATE_VERSION = "1"
+TEMPLATE_VERSION = "2"
+# Numba decorator of every law function and glue helper: inlined into the force loops at numba
+# IR level, so the loops have no out-of-line calls; division by zero gives inf/nan instead of
+# keeping a raise path in the loop (the laws guard their divisions themselves).
+_INLINE = '@njit(cache=True, inline="always", error_model="numpy")'
+# scalar helpers (root finders and the like) stay out of line: they take no arrays, so a call
+# costs no reference counting, and inlining their loops into a parallel loop makes numba's
+# parfor pass slow (minutes) or fail (its reduction analysis)
+_HELPER = '@njit(cache=True, error_model="numpy")'
+# the row index that goes with each table a law reads: pp[P_x] becomes pp[_pr, P_x] and
+# h[H_x] becomes h[_hr, H_x], so the loops pass whole tables and never make a row view (a view
+# costs an atomic reference-count increment and decrement on the table, per pair and step)
+_ROWS = {"pp": "_pr", "h": "_hr"}
+
+
+class _RowIndex(ast.NodeTransformer):
+    def __init__(self, rows: dict):
+        self.rows = rows
+
+    def visit_Subscript(self, node):
+        self.generic_visit(node)
+        if isinstance(node.value, ast.Name) and node.value.id in self.rows:
+            node.slice = ast.Tuple([ast.Name(self.rows[node.value.id], ast.Load()), node.slice],
+                                   ast.Load())
+        return node
+
+    def visit_Call(self, node):
+        self.generic_visit(node)
+        args = []
+        for a in node.args:
+            args.append(a)
+            if isinstance(a, ast.Name) and a.id in self.rows:
+                args.append(ast.Name(self.rows[a.id], ast.Load()))
+        node.args = args
+        return node
+
+
+def row_indexed(src: str) -> tuple[str, bool]:
+    """A law function's source with its row parameters pp and h turned into (table, row index)
+    pairs (see _ROWS), and whether it has them (functions without are returned unchanged)."""
+    tree = ast.parse(src)
+    fn = tree.body[0]
+    names = [a.arg for a in fn.args.args]
+    rows = {k: v for k, v in _ROWS.items() if k in names}
+    if not rows:
+        return src, False
+    if any(isinstance(n, (ast.For, ast.While)) for n in ast.walk(fn)):
+        raise ValueError(f"law function {fn.name!r} reads pp or h and has a loop: it is inlined "
+                         f"into the force loops, so move the iteration into a scalar helper")
+    if fn.args.defaults or fn.args.kwonlyargs or fn.args.vararg or fn.args.kwarg:
+        raise ValueError(f"law function {fn.name!r}: only plain positional parameters")
+    for v in rows.values():
+        if v in names or any(isinstance(n, ast.Name) and n.id == v for n in ast.walk(fn)):
+            raise ValueError(f"law function {fn.name!r} uses the reserved name {v!r}")
+    new_args = []
+    for a in fn.args.args:
+        new_args.append(a)
+        if a.arg in rows:
+            new_args.append(ast.arg(rows[a.arg]))
+    fn.args.args = new_args
+    fn.decorator_list = []
+    tree = _RowIndex(rows).visit(tree)
+    ast.fix_missing_locations(tree)
+    return ast.unparse(tree) + "\n", True
 
 
 @dataclass(frozen=True)
@@ -108,27 +172,29 @@ def _kernel_dir() -> Path:
 
 def _model_source(m: int, laws: dict[str, ContactLaw], tang_fields: tuple) -> str:
     n, d, t, b = (laws[s] for s in SLOTS)
-    zero_t = "\n".join(f"            h[H_{f}] = 0.0" for f in tang_fields) or "            pass"
-    tc = (f"            if was == 0.0:\n                tc = {n.contact_time.__name__}(vn, Rs, ms, pp)"
+    zero_t = "\n".join(f"            h[_hr, H_{f}] = 0.0" for f in tang_fields) or "            pass"
+    tc = (f"            if was == 0.0:\n"
+          f"                tc = {n.contact_time.__name__}(vn, Rs, ms, pp, _pr)"
           if n.contact_time is not None else "            pass")
     bridge = ""
     if b.name != "none":
         bridge = (f"    fb, alive = {b.kernel.__name__}(alpha, vn, nx, ny, nz, R1, R2, Rs, ms, dt, "
-                  f"touching, pp, h)\n    fn += fb\n")
-    energy = (f"    return {n.energy.__name__}(alpha, Rs, pp, h)" if n.energy is not None
+                  f"touching, pp, _pr, h, _hr)\n    fn += fb\n")
+    energy = (f"    return {n.energy.__name__}(alpha, Rs, pp, _pr, h, _hr)" if n.energy is not None
               else "    return 0.0")
     return f'''
-@njit(cache=True)
-def _model_{m}(alpha, vn, dsx, dsy, dsz, nx, ny, nz, R1, R2, Rs, ms, dt, pp, h):
-    was = h[H_touched]
-    fn_el, kn, a, touching = {n.kernel.__name__}(alpha, vn, Rs, ms, pp, h)
+{_INLINE}
+def _model_{m}({_ARGS}):
+    was = h[_hr, H_touched]
+    fn_el, kn, a, touching = {n.kernel.__name__}(alpha, vn, Rs, ms, pp, _pr, h, _hr)
     tc = math.inf
     if touching:
-        fn = {d.kernel.__name__}(fn_el, kn, a, alpha, vn, Rs, ms, pp, h)
-        ftx, fty, ftz = {t.kernel.__name__}(dsx, dsy, dsz, nx, ny, nz, fn, fn_el, a, Rs, ms, dt, pp, h)
+        fn = {d.kernel.__name__}(fn_el, kn, a, alpha, vn, Rs, ms, pp, _pr, h, _hr)
+        ftx, fty, ftz = {t.kernel.__name__}(dsx, dsy, dsz, nx, ny, nz, fn, fn_el, a, Rs, ms, dt,
+                                            pp, _pr, h, _hr)
         if True:
 {tc}
-        h[H_touched] = 1.0
+        h[_hr, H_touched] = 1.0
     else:
         fn = fn_el
         ftx = 0.0
@@ -136,38 +202,42 @@ def _model_{m}(alpha, vn, dsx, dsy, dsz, nx, ny, nz, R1, R2, Rs, ms, dt, pp, h):
         ftz = 0.0
         if was != 0.0:
 {zero_t}
-            h[H_touched] = 0.0
+            h[_hr, H_touched] = 0.0
 {bridge}    return fn, ftx, fty, ftz, tc
 
 
-@njit(cache=True)
-def _energy_{m}(alpha, Rs, pp, h):
+{_INLINE}
+def _energy_{m}(alpha, Rs, pp, _pr, h, _hr):
 {energy}
 '''
 
 
+_ARGS = "alpha, vn, dsx, dsy, dsz, nx, ny, nz, R1, R2, Rs, ms, dt, pp, _pr, h, _hr"
+
 _LOOPS = '''
-@njit(cache=True)
-def contact_model(model, alpha, vn, dsx, dsy, dsz, nx, ny, nz, R1, R2, Rs, ms, dt, pp, h):
+@INLINE
+def contact_model(model, alpha, vn, dsx, dsy, dsz, nx, ny, nz, R1, R2, Rs, ms, dt, pp, _pr, h,
+                  _hr):
+    """Force of one contact: pp[_pr] is its parameter row, h[_hr] its history row."""
 {dispatch}
 
 
-@njit(cache=True)
-def contact_energy(model, alpha, Rs, pp, h):
+@INLINE
+def contact_energy(model, alpha, Rs, pp, _pr, h, _hr):
 {edispatch}
 
 
-@njit(cache=True)
-def _skip(h, alpha, pp):
-    if alpha >= -pp[P_reach]:
+@INLINE
+def _skip(hist, k, alpha, pair_params, mp):
+    if alpha >= -pair_params[mp, P_reach]:
         return False
-    if h[H_touched] != 0.0 or STATEFUL:
-        for q in range(h.shape[0]):
-            h[q] = 0.0
+    if hist[k, H_touched] != 0.0 or STATEFUL:
+        for q in range(hist.shape[1]):
+            hist[k, q] = 0.0
     return True
 
 
-@njit(cache=True, inline="always")
+@INLINE
 def _store(out, k, fn, ftx, fty, ftz, nx, ny, nz, s, tc):
     """Buffer row k: F on 1 = fn n + ft, n x ft, lever-arm factor s, shortest t_c seen."""
     out[k, 0] = fn * nx + ftx
@@ -181,11 +251,13 @@ def _store(out, k, fn, ftx, fty, ftz, nx, ny, nz, s, tc):
         out[k, 7] = tc
 
 
-@njit(parallel=True, cache=True)
+@njit(parallel=True, cache=True, error_model="numpy")
 def pair_forces(x, v, omega, radius, mass, material, p1, p2, matpair, pair_params, pair_model,
-                hist, out, per, dt):
+                hist, out, live, per, dt):
     """Per-pair force buffers out[k] = (F on 1 (3), n x F_t (3), lever-arm factor s (arm_i =
-    s r_i), shortest t_c estimate seen)."""
+    s r_i), shortest t_c estimate seen). live[k] = 0 marks a pair that carries no force this
+    step: its row is left as it was (most listed pairs of a bed are within the skin, not
+    touching) and the gather skips it."""
     for k in prange(p1.shape[0]):
         i = p1[k]
         j = p2[k]
@@ -195,11 +267,8 @@ def pair_forces(x, v, omega, radius, mass, material, p1, p2, matpair, pair_param
         d = math.sqrt(dx * dx + dy * dy + dz * dz)
         alpha = r1 + r2 - d
         mp = matpair[material[i], material[j]]
-        pp = pair_params[mp]
-        h = hist[k]
-        if _skip(h, alpha, pp) or d == 0.0:
-            for q in range(7):
-                out[k, q] = 0.0
+        if _skip(hist, k, alpha, pair_params, mp) or d == 0.0:
+            live[k] = 0
             continue
         nx = dx / d
         ny = dy / d
@@ -223,14 +292,16 @@ def pair_forces(x, v, omega, radius, mass, material, p1, p2, matpair, pair_param
         ms = mass[i] * mass[j] / (mass[i] + mass[j])
         fn, ftx, fty, ftz, tc = contact_model(pair_model[mp], alpha, vn, (vrx + vn * nx) * dt,
                                               (vry + vn * ny) * dt, (vrz + vn * nz) * dt,
-                                              nx, ny, nz, r1, r2, Rs, ms, dt, pp, h)
+                                              nx, ny, nz, r1, r2, Rs, ms, dt, pair_params, mp,
+                                              hist, k)
         _store(out, k, fn, ftx, fty, ftz, nx, ny, nz, s, tc)
+        live[k] = 1
 
 
-@njit(parallel=True, cache=True)
+@njit(parallel=True, cache=True, error_model="numpy")
 def wall_forces(x, v, omega, radius, mass, material, wp, ww, wall_point, wall_normal, wall_vel,
-                wall_mat, matpair, pair_params, pair_model, hist, out, dt):
-    """Particle-wall force buffers, same layout as pair_forces."""
+                wall_mat, matpair, pair_params, pair_model, hist, out, live, dt):
+    """Particle-wall force buffers, same layout and live flags as pair_forces."""
     for k in prange(wp.shape[0]):
         i = wp[k]
         w = ww[k]
@@ -242,11 +313,8 @@ def wall_forces(x, v, omega, radius, mass, material, wp, ww, wall_point, wall_no
         r1 = radius[i]
         alpha = r1 - d
         mp = matpair[material[i], wall_mat[w]]
-        pp = pair_params[mp]
-        h = hist[k]
-        if _skip(h, alpha, pp):
-            for q in range(7):
-                out[k, q] = 0.0
+        if _skip(hist, k, alpha, pair_params, mp):
+            live[k] = 0
             continue
         a1 = d
         w1x = omega[i, 1] * nz - omega[i, 2] * ny
@@ -258,15 +326,17 @@ def wall_forces(x, v, omega, radius, mass, material, wp, ww, wall_point, wall_no
         vn = -(vrx * nx + vry * ny + vrz * nz)
         fn, ftx, fty, ftz, tc = contact_model(pair_model[mp], alpha, vn, (vrx + vn * nx) * dt,
                                               (vry + vn * ny) * dt, (vrz + vn * nz) * dt,
-                                              nx, ny, nz, r1, math.inf, r1, mass[i], dt, pp, h)
+                                              nx, ny, nz, r1, math.inf, r1, mass[i], dt,
+                                              pair_params, mp, hist, k)
         _store(out, k, fn, ftx, fty, ftz, nx, ny, nz, a1 / r1, tc)
+        live[k] = 1
 
 
 @njit(cache=True)
 def advance(nsteps, stage, split, x, v, omega, force, torque, radius, mass, inertia, material,
             beta, u, has_drag, ext, gravity, dt, x_build, lo, per, disp2, limit, wall_travel,
-            wall_speed, p1, p2, matpair, pair_params, pair_model, hist, out, ptr, idx,
-            wp, ww, wall_point, wall_normal, wall_vel, wall_mat, whist, wout, wptr):
+            wall_speed, p1, p2, matpair, pair_params, pair_model, hist, out, live, ptr, idx,
+            wp, ww, wall_point, wall_normal, wall_vel, wall_mat, whist, wout, wlive, wptr):
     """Velocity-Verlet steps until nsteps are done or the neighbour list must be rebuilt.
 
     stage 0 starts a step, stage 1 resumes one after a rebuild (drift already done).
@@ -286,15 +356,15 @@ def advance(nsteps, stage, split, x, v, omega, force, torque, radius, mass, iner
                 return done, 1
         stage = 0
         pair_forces(x, v, omega, radius, mass, material, p1, p2, matpair, pair_params,
-                    pair_model, hist, out, per, dt)
+                    pair_model, hist, out, live, per, dt)
         wall_forces(x, v, omega, radius, mass, material, wp, ww, wall_point, wall_normal,
-                    wall_vel, wall_mat, matpair, pair_params, pair_model, whist, wout, dt)
+                    wall_vel, wall_mat, matpair, pair_params, pair_model, whist, wout, wlive, dt)
         if split:
             return done, 2
         # `not split` (a plain bool, True here) rather than the literal True: a literal would
         # compile a second specialisation of gather_kick
-        gather_kick(force, torque, v, omega, mass, inertia, radius, ptr, idx, out, wptr, wout,
-                    gravity, ext, beta, u, has_drag, h, not split)
+        gather_kick(force, torque, v, omega, mass, inertia, radius, ptr, idx, out, live, wptr,
+                    wout, wlive, gravity, ext, beta, u, has_drag, h, not split)
         done += 1
     return done, 0
 
@@ -311,7 +381,7 @@ def pair_energy(x, radius, material, p1, p2, matpair, pair_params, pair_model, h
         r2 = radius[j]
         alpha = r1 + r2 - math.sqrt(dx * dx + dy * dy + dz * dz)
         mp = matpair[material[i], material[j]]
-        e += contact_energy(pair_model[mp], alpha, r1 * r2 / (r1 + r2), pair_params[mp], hist[k])
+        e += contact_energy(pair_model[mp], alpha, r1 * r2 / (r1 + r2), pair_params, mp, hist, k)
     return e
 
 
@@ -326,9 +396,9 @@ def wall_energy(x, radius, material, wp, ww, wall_point, wall_normal, wall_mat, 
              + (x[i, 1] - wall_point[w, 1]) * wall_normal[w, 1]
              + (x[i, 2] - wall_point[w, 2]) * wall_normal[w, 2])
         mp = matpair[material[i], wall_mat[w]]
-        e += contact_energy(pair_model[mp], radius[i] - d, radius[i], pair_params[mp], hist[k])
+        e += contact_energy(pair_model[mp], radius[i] - d, radius[i], pair_params, mp, hist, k)
     return e
-'''
+'''.replace("@INLINE", _INLINE)
 
 _HEADER = '''"""Generated by dem/contact/compose.py - do not edit. Models: {models}."""
 import math
@@ -345,7 +415,7 @@ STATEFUL = {stateful}
 {hconst}
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always", error_model="numpy")
 def tangent_project(vx, vy, vz, nx, ny, nz):
     """v without its component along n, rescaled to |v| (turns a spring into the new plane)."""
     vv = vx * vx + vy * vy + vz * vz
@@ -395,7 +465,8 @@ def build(models: list[Model]) -> KernelModule:
             names[fn.__name__] = (law.name, fn)
             src = textwrap.dedent(inspect.getsource(fn))
             h.update(src.encode())      # a helper may live in another law's module
-            chunks.append("@njit(cache=True)\n" + src)
+            text, tables = row_indexed(src)
+            chunks.append((_INLINE if tables else _HELPER) + "\n" + text)
     desc = [f"{m.normal}/{m.damping}/{m.tangential}/{m.bridge}" for m in models]
     h.update(repr(desc).encode())
     digest = h.hexdigest()[:16]
@@ -407,15 +478,15 @@ def build(models: list[Model]) -> KernelModule:
     for m, laws in enumerate(all_laws):
         parts.append(_model_source(m, laws, tang_fields))
     dispatch = "\n".join(
-        f"    {'if' if m == 0 else 'elif'} model == {m}:\n"
-        f"        return _model_{m}(alpha, vn, dsx, dsy, dsz, nx, ny, nz, R1, R2, Rs, ms, dt, pp, h)"
+        f"    {'if' if m == 0 else 'elif'} model == {m}:\n        return _model_{m}({_ARGS})"
         for m in range(len(models) - 1))
     last = len(models) - 1
-    tail = f"    return _model_{last}(alpha, vn, dsx, dsy, dsz, nx, ny, nz, R1, R2, Rs, ms, dt, pp, h)"
+    tail = f"    return _model_{last}({_ARGS})"
+    eargs = "alpha, Rs, pp, _pr, h, _hr"
     edispatch = "\n".join(
-        f"    {'if' if m == 0 else 'elif'} model == {m}:\n        return _energy_{m}(alpha, Rs, pp, h)"
+        f"    {'if' if m == 0 else 'elif'} model == {m}:\n        return _energy_{m}({eargs})"
         for m in range(len(models) - 1))
-    etail = f"    return _energy_{last}(alpha, Rs, pp, h)"
+    etail = f"    return _energy_{last}({eargs})"
     parts.append(_LOOPS.replace("{dispatch}", (dispatch + "\n" if dispatch else "") + tail)
                  .replace("{edispatch}", (edispatch + "\n" if edispatch else "") + etail))
     source = "".join(parts)

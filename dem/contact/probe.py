@@ -41,8 +41,11 @@ class ContactProbe:
         self.ms = m1 if wall else m1 * m2 / (m1 + m2)
         ctx = PairContext(ma, mb, wall, self.Rs, self.ms, max(r1, 0.0 if wall else r2))
         self.params = pair_parameters(laws, params, ctx)
-        self.pp = param_row(self.km.param_names, self.params)
-        self.h = np.zeros(self.km.width)
+        # the kernels take whole tables and a row index: one-row tables, h a view of the row
+        self._pp = param_row(self.km.param_names, self.params)[None, :]
+        self.pp = self._pp[0]
+        self._h = np.zeros((1, self.km.width))
+        self.h = self._h[0]
 
     @property
     def history(self) -> dict:
@@ -55,5 +58,10 @@ class ContactProbe:
         fn, ftx, fty, ftz, tc = self.km.module.contact_model(
             0, float(alpha), float(vn), float(ds[0]), float(ds[1]), float(ds[2]),
             float(n[0]), float(n[1]), float(n[2]), self.R1, self.R2, self.Rs, self.ms,
-            float(dt), self.pp, self.h)
+            float(dt), self._pp, 0, self._h, 0)
         return fn, np.array([ftx, fty, ftz]), bool(self.h[self.km.hindex("touched")] != 0.0)
+
+    def energy(self, alpha: float) -> float:
+        """Normal elastic energy [J] the law stores at overlap alpha [m] with the current
+        history (0 for a law that defines none)."""
+        return self.km.module.contact_energy(0, float(alpha), self.Rs, self._pp, 0, self._h, 0)
