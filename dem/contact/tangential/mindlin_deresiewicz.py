@@ -26,6 +26,8 @@ History: spring load vector (3), loading axis (3), T*, T**, k, N of the previous
 """
 import math
 
+import numpy as np
+
 from dem.contact.registry import ContactLaw, register
 
 
@@ -104,7 +106,9 @@ def mindlin_deresiewicz_tangential(dsx, dsy, dsz, nx, ny, nz, fn, fn_el, a, Rs, 
         elif th3 >= 1.0:
             th = 1.0
         else:
-            th = th3 ** (1.0 / 3.0)
+            # a true cube root: cheaper than pow and correctly rounded more often (numba
+            # compiles no math.cbrt)
+            th = np.cbrt(th3)
     kt = kt0 * th
     if k == 1:
         T += kt * d - mu * dN * (1.0 - th)
