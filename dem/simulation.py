@@ -530,8 +530,7 @@ class Simulation:
     def _gather(self, do_kick: bool) -> None:
         st, nb = self.state, self._nb
         kint.gather_kick(st.force, st.torque, st.v, st.omega, st.mass, st.inertia, st.radius,
-                         nb["ptr"], nb["idx"], nb["out"], nb["live"], nb["wptr"], nb["wout"],
-                         nb["wlive"], self.gravity,
+                         nb["ptr"], nb["idx"], nb["out"], nb["wptr"], nb["wout"], self.gravity,
                          st.external_force, st.drag_beta, st.u_fluid, self._has_drag,
                          0.5 * self._dt, do_kick)
 
@@ -637,12 +636,11 @@ class Simulation:
         dx, d = self._pair_vectors()
         n = dx / np.where(d > 0, d, 1.0)[:, None]
         alpha = st.radius[nb["p1"]] + st.radius[nb["p2"]] - d
-        # a row whose pair carried no force at the last step was not written: stale
-        F = np.where(nb["live"][:, None] != 0, nb["out"][:, :3], 0.0)
+        F = nb["out"][:, :3]
         dw = self._wall_distances()
         wn = self._wall_normal[nb["ww"]]
         walpha = st.radius[nb["wp"]] - dw
-        WF = np.where(nb["wlive"][:, None] != 0, nb["wout"][:, :3], 0.0)
+        WF = nb["wout"][:, :3]
         i = np.concatenate([nb["p1"], nb["wp"]]).astype(np.int64)
         j = np.concatenate([nb["p2"], -1 - nb["ww"].astype(np.int64)])
         normal = np.concatenate([n, wn])
@@ -752,8 +750,8 @@ class Simulation:
                        ("p1", "p2", "hist", "out", "ptr", "idx", "wp", "ww", "whist", "wout",
                         "wptr")}
             for k, rows in (("live", "out"), ("wlive", "wout")):
-                # restarts written before the live flags hold zeros in the rows of pairs
-                # without force: reading every row sums the same
+                # restarts written before the live flags: all 1 (a row is zeroed again at
+                # the first step its pair carries no force)
                 sim._nb[k] = (np.ascontiguousarray(z[f"nb_{k}"]) if f"nb_{k}" in z.files
                               else np.ones(sim._nb[rows].shape[0], np.uint8))
             sim._nb["hist_names"] = sim._km.history_names

@@ -238,6 +238,22 @@ def _skip(hist, k, alpha, pair_params, mp):
 
 
 @INLINE
+def _clear(out, live, k):
+    """Zero force in buffer row k; written once when the pair stops carrying force (live[k]
+    then 0), not at every step it stays apart: most listed pairs of a bed are within the skin,
+    not touching."""
+    if live[k] != 0:
+        out[k, 0] = 0.0
+        out[k, 1] = 0.0
+        out[k, 2] = 0.0
+        out[k, 3] = 0.0
+        out[k, 4] = 0.0
+        out[k, 5] = 0.0
+        out[k, 6] = 0.0
+        live[k] = 0
+
+
+@INLINE
 def _store(out, k, fn, ftx, fty, ftz, nx, ny, nz, s, tc):
     """Buffer row k: F on 1 = fn n + ft, n x ft, lever-arm factor s, shortest t_c seen."""
     out[k, 0] = fn * nx + ftx
@@ -255,9 +271,7 @@ def _store(out, k, fn, ftx, fty, ftz, nx, ny, nz, s, tc):
 def pair_forces(x, v, omega, radius, mass, material, p1, p2, matpair, pair_params, pair_model,
                 hist, out, live, per, dt):
     """Per-pair force buffers out[k] = (F on 1 (3), n x F_t (3), lever-arm factor s (arm_i =
-    s r_i), shortest t_c estimate seen). live[k] = 0 marks a pair that carries no force this
-    step: its row is left as it was (most listed pairs of a bed are within the skin, not
-    touching) and the gather skips it."""
+    s r_i), shortest t_c estimate seen); live[k] = 0 while the pair is skipped (row zeroed)."""
     for k in prange(p1.shape[0]):
         i = p1[k]
         j = p2[k]
@@ -268,7 +282,7 @@ def pair_forces(x, v, omega, radius, mass, material, p1, p2, matpair, pair_param
         alpha = r1 + r2 - d
         mp = matpair[material[i], material[j]]
         if _skip(hist, k, alpha, pair_params, mp) or d == 0.0:
-            live[k] = 0
+            _clear(out, live, k)
             continue
         nx = dx / d
         ny = dy / d
@@ -314,7 +328,7 @@ def wall_forces(x, v, omega, radius, mass, material, wp, ww, wall_point, wall_no
         alpha = r1 - d
         mp = matpair[material[i], wall_mat[w]]
         if _skip(hist, k, alpha, pair_params, mp):
-            live[k] = 0
+            _clear(out, live, k)
             continue
         a1 = d
         w1x = omega[i, 1] * nz - omega[i, 2] * ny
@@ -363,8 +377,8 @@ def advance(nsteps, stage, split, x, v, omega, force, torque, radius, mass, iner
             return done, 2
         # `not split` (a plain bool, True here) rather than the literal True: a literal would
         # compile a second specialisation of gather_kick
-        gather_kick(force, torque, v, omega, mass, inertia, radius, ptr, idx, out, live, wptr,
-                    wout, wlive, gravity, ext, beta, u, has_drag, h, not split)
+        gather_kick(force, torque, v, omega, mass, inertia, radius, ptr, idx, out, wptr, wout,
+                    gravity, ext, beta, u, has_drag, h, not split)
         done += 1
     return done, 0
 

@@ -56,14 +56,10 @@ def kick_drift(x, v, omega, force, torque, mass, inertia, beta, u, has_drag, h, 
 
 
 @njit(parallel=True, cache=True)
-def gather_kick(force, torque, v, omega, mass, inertia, radius, ptr, idx, out, live, wptr,
-                wout, wlive, gravity, ext, beta, u, has_drag, h, do_kick):
+def gather_kick(force, torque, v, omega, mass, inertia, radius, ptr, idx, out, wptr, wout,
+                gravity, ext, beta, u, has_drag, h, do_kick):
     """Sum the pair and wall buffers of each particle in its fixed order, add gravity and the
-    external force, then (do_kick) the second half kick.
-
-    Rows with live[k] == 0 carry no force and are skipped. That leaves every sum bit for bit
-    as if their zeros were added: a sum that starts at +0.0 never becomes -0.0, and x + 0.0 ==
-    x for every other x."""
+    external force, then (do_kick) the second half kick."""
     n = v.shape[0]
     for i in prange(n):
         fx = 0.0
@@ -76,15 +72,11 @@ def gather_kick(force, torque, v, omega, mass, inertia, radius, ptr, idx, out, l
         for q in range(ptr[i], ptr[i + 1]):
             k = idx[q]
             if k >= 0:
-                if live[k] == 0:
-                    continue
                 fx += out[k, 0]
                 fy += out[k, 1]
                 fz += out[k, 2]
             else:
                 k = -1 - k
-                if live[k] == 0:
-                    continue
                 fx -= out[k, 0]
                 fy -= out[k, 1]
                 fz -= out[k, 2]
@@ -94,8 +86,6 @@ def gather_kick(force, torque, v, omega, mass, inertia, radius, ptr, idx, out, l
             ty -= arm * out[k, 4]
             tz -= arm * out[k, 5]
         for k in range(wptr[i], wptr[i + 1]):
-            if wlive[k] == 0:
-                continue
             fx += wout[k, 0]
             fy += wout[k, 1]
             fz += wout[k, 2]
