@@ -85,6 +85,7 @@ class Simulation:
         self._has_drag = False
         self._prepared = False
         self._nb = None
+        self._slab = None           # pair-search scratch (n, partners), kept between rebuilds
         self._km = None
         self._stage = 0
 
@@ -473,15 +474,23 @@ class Simulation:
             cs[a] = Ls[a] / nc[a] if nc[a] > 1 else max(Ls[a], cs0) * (1.0 + 1e-12) + 1e-300
         order, cell_start = knb.cell_sort(st.x, lo, cs, nc)
         st.permute(order)
-        offsets = np.zeros(n + 1, np.int64)
-        knb.search_pairs(st.x, st.radius, st.pid, cell_start, lo, cs, nc, self.periodic,
-                         cut_extra, True, offsets, nb["p1"], nb["p2"])
-        knb.prefix_sum(offsets)
-        P = int(offsets[n])
+        counts = np.empty(n, np.int64)
+        cap = self._slab.shape[1] if self._slab is not None else 0
+        if self._slab is None or self._slab.shape[0] < n:
+            self._slab = np.empty((n, max(cap, 16)), np.int32)
+        knb.search_pairs(st.x, st.radius, cell_start, lo, cs, nc, self.periodic, cut_extra,
+                         self._slab[:n], counts)
+        most = int(counts.max()) if n else 0
+        if most > self._slab.shape[1]:
+            # kept for later rebuilds, with room to grow: a second search is the rare case
+            self._slab = np.empty((n, most + most // 4 + 1), np.int32)
+            knb.search_pairs(st.x, st.radius, cell_start, lo, cs, nc, self.periodic,
+                             cut_extra, self._slab[:n], counts)
+        offsets = np.empty(n + 1, np.int64)
+        P = int(counts.sum())
         p1 = np.empty(P, np.int32)
         p2 = np.empty(P, np.int32)
-        knb.search_pairs(st.x, st.radius, st.pid, cell_start, lo, cs, nc, self.periodic,
-                         cut_extra, False, offsets, p1, p2)
+        knb.pairs_from_slab(self._slab[:n], counts, st.pid, offsets, p1, p2)
         width = self._km.width
         hist = np.empty((P, width))
         out = np.zeros((P, 8))

@@ -21,6 +21,7 @@ class State:
     """
 
     def __init__(self):
+        self._scratch: dict = {}
         for name, shape in FIELDS.items():
             setattr(self, name, np.zeros((0, *shape), INT_FIELDS.get(name, np.float64)))
 
@@ -39,9 +40,16 @@ class State:
 
     def permute(self, order: np.ndarray) -> None:
         """Reorder rows in place (new row r = old row order[r]); array identities are kept."""
+        from dem.kernels.neighbours import permute_rows
+        n = self.n
+        need = 3 * n
+        for dtype in (np.float64, np.int64, np.int32):
+            if self._scratch.get(dtype) is None or self._scratch[dtype].shape[0] < need:
+                # one scratch row set per dtype, kept between rebuilds
+                self._scratch[dtype] = np.empty(need, dtype)
         for name in FIELDS:
             a = getattr(self, name)
-            a[...] = a[order]
+            permute_rows(a, order, self._scratch[a.dtype.type])
 
     def index_of(self, pid) -> np.ndarray:
         """Current rows of the given persistent ids."""

@@ -82,13 +82,14 @@ def _pick(k, c0, c1, c2):
 
 
 @njit(parallel=True, cache=True)
-def search_pairs(x, radius, pid, cell_start, lo, cs, nc, per, cut_extra, count_only, offsets,
-                 p1, p2):
-    """Pairs i < j (rows sorted by cell) closer than r_i + r_j + cut_extra, over the 27 cells.
+def search_pairs(x, radius, cell_start, lo, cs, nc, per, cut_extra, slab, counts):
+    """Partners j > i (rows sorted by cell) closer than r_i + r_j + cut_extra, over the 27 cells.
 
-    count_only: write the count of row i to offsets[i + 1]; else fill p1/p2 from offsets[i],
-    the particle with the smaller persistent id first. per (3,) [m]: periodic lengths (0: none)."""
+    One pass: row i's partners go to slab[i, :] in search order and their number to
+    counts[i]; where it exceeds slab.shape[1] only the count is right (the caller widens the
+    slab and searches again). per (3,) [m]: periodic lengths (0: none)."""
     n = x.shape[0]
+    cap = slab.shape[1]
     for i in prange(n):
         qx = min(max(int(math.floor((x[i, 0] - lo[0]) / cs[0])), 0), nc[0] - 1)
         qy = min(max(int(math.floor((x[i, 1] - lo[1]) / cs[1])), 0), nc[1] - 1)
@@ -97,7 +98,6 @@ def search_pairs(x, radius, pid, cell_start, lo, cs, nc, per, cut_extra, count_o
         ky, y0, y1, y2 = _axis_cells(qy, nc[1], per[1] > 0.0)
         kz, z0, z1, z2 = _axis_cells(qz, nc[2], per[2] > 0.0)
         cnt = 0
-        w = 0 if count_only else offsets[i]
         ri = radius[i]
         for ax in range(kx):
             cx = _pick(ax, x0, x1, x2)
@@ -111,17 +111,46 @@ def search_pairs(x, radius, pid, cell_start, lo, cs, nc, per, cut_extra, count_o
                                                x[i, 2] - x[j, 2], per)
                         rc = ri + radius[j] + cut_extra
                         if dx * dx + dy * dy + dz * dz < rc * rc:
-                            if not count_only:
-                                if pid[i] < pid[j]:
-                                    p1[w] = i
-                                    p2[w] = j
-                                else:
-                                    p1[w] = j
-                                    p2[w] = i
-                                w += 1
+                            if cnt < cap:
+                                slab[i, cnt] = j
                             cnt += 1
-        if count_only:
-            offsets[i + 1] = cnt
+        counts[i] = cnt
+
+
+@njit(cache=True)
+def pairs_from_slab(slab, counts, pid, offsets, p1, p2):
+    """Compact the slab into the pair list (row i's pairs from offsets[i], the particle with the
+    smaller persistent id first); offsets (n+1,) is filled here."""
+    n = counts.shape[0]
+    offsets[0] = 0
+    for i in range(n):
+        offsets[i + 1] = offsets[i] + counts[i]
+    for i in range(n):
+        w = offsets[i]
+        for q in range(counts[i]):
+            j = slab[i, q]
+            if pid[i] < pid[j]:
+                p1[w] = i
+                p2[w] = j
+            else:
+                p1[w] = j
+                p2[w] = i
+            w += 1
+
+
+@njit(cache=True)
+def permute_rows(a, order, scratch):
+    """a[r] = old a[order[r]] in place, through scratch (at least a's size, same dtype)."""
+    n = order.shape[0]
+    flat = a.reshape(n, -1)
+    w = flat.shape[1]
+    for r in range(n):
+        src = order[r]
+        for q in range(w):
+            scratch[r * w + q] = flat[src, q]
+    for r in range(n):
+        for q in range(w):
+            flat[r, q] = scratch[r * w + q]
 
 
 @njit(cache=True)
