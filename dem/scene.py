@@ -36,13 +36,14 @@ _SLOT_KEYS = ("law", "normal", "damping", "tangential", "bridge")
 
 def simulation_from_config(cfg: dict, base_dir=".", with_particles: bool = False):
     from dem.simulation import Simulation
-    known = {"gravity", "skin", "overlap_tolerance", "materials", "contacts", "walls",
+    known = {"gravity", "skin", "skin_max", "overlap_tolerance", "materials", "contacts", "walls",
              "periodic", "particles", "timestep", "dt"}
     unknown = set(cfg) - known
     if unknown:
         raise ValueError(f"unknown scene keys {sorted(unknown)}; allowed {sorted(known)}")
     sim = Simulation(gravity=cfg.get("gravity", (0, 0, 0)), skin=cfg.get("skin"),
-                     overlap_tolerance=cfg.get("overlap_tolerance", 0.01))
+                     overlap_tolerance=cfg.get("overlap_tolerance", 0.01),
+                     skin_max=cfg.get("skin_max"))
     for m in cfg.get("materials", []):
         sim.add_material(Material.from_dict(dict(m)))
     for p in cfg.get("periodic", []):

@@ -54,12 +54,14 @@ class Stats:
 class Simulation:
     """A DEM scene: materials, particles, walls, contact models; ``run`` advances it.
 
-    gravity (3,) [m/s^2]; skin [m] Verlet skin (default 0.1 mean diameter);
+    gravity (3,) [m/s^2]; skin [m] Verlet skin (default 0.1 mean diameter); skin_max [m]: when
+    given (> skin), the skin adapts between skin and skin_max to the rebuild interval (see
+    ``_adapt_skin``); results do not depend on the skin, only the cost does;
     overlap_tolerance [-]: largest initial overlap accepted, as a fraction of the smaller radius.
     """
 
     def __init__(self, gravity=(0.0, 0.0, 0.0), skin: float | None = None,
-                 overlap_tolerance: float = 0.01):
+                 overlap_tolerance: float = 0.01, skin_max: float | None = None):
         g = np.asarray(gravity, float).reshape(-1)
         if g.shape != (3,) or not np.all(np.isfinite(g)):
             raise ValueError(f"gravity must be 3 finite numbers [m/s^2], got {gravity!r}")
@@ -67,6 +69,12 @@ class Simulation:
         if skin is not None and not (math.isfinite(skin) and skin > 0):
             raise ValueError(f"skin must be > 0 m, got {skin}")
         self.skin = skin
+        if skin_max is not None and not (math.isfinite(skin_max) and skin_max > 0
+                                         and (skin is None or skin_max >= skin)):
+            raise ValueError(f"skin_max must be finite, > 0 m and >= skin, got {skin_max}")
+        self.skin_max = skin_max
+        self._skin0 = skin             # the skin asked for (self.skin adapts when skin_max)
+        self._build_step = 0           # step count at the last neighbour build
         if not overlap_tolerance >= 0:
             raise ValueError(f"overlap_tolerance must be >= 0, got {overlap_tolerance}")
         self.overlap_tolerance = float(overlap_tolerance)
@@ -355,6 +363,10 @@ class Simulation:
             raise ValueError("dt is not set: call sim.set_timestep(fraction) or set sim.dt [s]")
         if self.skin is None:
             self.skin = 0.2 * float(st.radius.mean())
+        if self._skin0 is None:
+            self._skin0 = self.skin
+        if self.skin_max is not None and self.skin_max < self.skin:
+            raise ValueError(f"skin_max ({self.skin_max} m) is below the skin ({self.skin} m)")
         _, t_h = self.critical_times()
         if self._dt > 0.5 * t_h:
             raise ValueError(f"dt = {self._dt:.3g} s resolves no contact: the shortest Hertz "
@@ -381,6 +393,7 @@ class Simulation:
             self._nb = _empty_lists(self._km.width)
         elif self._nb["hist"].shape[1] != self._km.width:
             self._remap_history()
+        self._build_step = self.stats.steps
         self._rebuild()
         if fresh:
             self._check_overlaps()
@@ -441,6 +454,31 @@ class Simulation:
             if nb[key].shape[0]:
                 self.stats.min_contact_time = min(self.stats.min_contact_time,
                                                   float(nb[key][:, 7].min()))
+
+    # rebuild intervals [steps] outside which the adaptive skin grows or shrinks; a rebuild
+    # costs a few steps' worth of force work, an extra listed pair apart a fifth of a touching
+    # one, so a list that lasts 25-200 steps is near the cheapest for dense and dilute beds
+    SKIN_GROW_BELOW = 25
+    SKIN_SHRINK_ABOVE = 200
+
+    def _adapt_skin(self, step: int) -> None:
+        """With skin_max: skin x 1.25 (up to skin_max) after a list that lasted fewer than
+        SKIN_GROW_BELOW steps, x 0.8 (down to the skin asked for) after one that lasted more
+        than SKIN_SHRINK_ABOVE; a periodic axis caps the cut-off below half its length."""
+        interval = step - self._build_step
+        self._build_step = step
+        if self.skin_max is None or interval <= 0:
+            return
+        skin = self.skin
+        if interval < self.SKIN_GROW_BELOW:
+            skin = min(1.25 * skin, self.skin_max)
+        elif interval > self.SKIN_SHRINK_ABOVE:
+            skin = max(0.8 * skin, self._skin0)
+        rc0 = 2.0 * float(self.state.radius.max()) + self._reach_max
+        for a in range(3):
+            if self.periodic[a] > 0:
+                skin = min(skin, max(0.5 * self.periodic[a] / (1.0 + 1e-9) - rc0, self.skin))
+        self.skin = skin
 
     def _rebuild(self) -> None:
         st, nb = self.state, self._nb
@@ -578,6 +616,7 @@ class Simulation:
             k, code = mod.advance(nsteps - done, self._stage, split, *self._args())
             done += k
             if code == 1:
+                self._adapt_skin(self.stats.steps + done)
                 self._rebuild()
                 self._stage = 1
             elif code == 2:
@@ -694,7 +733,8 @@ class Simulation:
 
     # ------------------------------------------------------------------ persistence
     def to_config(self) -> dict:
-        return {"gravity": self.gravity.tolist(), "skin": self.skin,
+        return {"gravity": self.gravity.tolist(), "skin": self._skin0,
+                **({"skin_max": self.skin_max} if self.skin_max is not None else {}),
                 "overlap_tolerance": self.overlap_tolerance,
                 "materials": [m.to_dict() for m in self.materials],
                 "contacts": [{"materials": [self.materials[a].name, self.materials[b].name],

@@ -67,6 +67,20 @@ def test_history_survives_rebuild_and_reordering_exactly():
     assert not np.array_equal(small.state.pid, np.arange(small.state.n))
 
 
+def test_adaptive_skin_grows_under_frequent_rebuilds_and_changes_no_result():
+    fixed = _bed(skin=2e-5)
+    adaptive = _bed(skin=2e-5)
+    adaptive.skin_max = 4e-4
+    fixed.run(3000)
+    adaptive.run(3000)
+    # a skin of 1/25 of a radius rebuilds every few steps: the adaptive one must have grown
+    assert 2e-5 < adaptive.skin <= 4e-4
+    assert adaptive.stats.rebuilds < 0.5 * fixed.stats.rebuilds
+    _assert_identical(_snapshot(fixed), _snapshot(adaptive))
+    with pytest.raises(ValueError, match="skin_max"):
+        dem.Simulation(skin=1e-4, skin_max=5e-5)
+
+
 def test_restart_resumes_bit_for_bit(tmp_path):
     ref = _bed()
     ref.run(1500)
