@@ -532,7 +532,7 @@ class Simulation:
         width = self._km.width
         hist = np.empty((P, width))
         out = np.zeros((P, 8))
-        live = np.zeros(P, np.uint8)
+        live = np.ones(P, np.uint8)          # carried history rows may be touching
         tc = np.empty(P)
         knb.transfer_pairs(nb["ptr"], nb["idx"], nb["p1"], nb["p2"], old_pid, old_row,
                            nb["hist"], nb["out"][:, 7].copy(), st.pid, p1, p2, hist, tc)
@@ -549,7 +549,7 @@ class Simulation:
                          woff, wp, ww)
         whist = np.empty((W, width))
         wout = np.zeros((W, 8))
-        wlive = np.zeros(W, np.uint8)
+        wlive = np.ones(W, np.uint8)
         wtc = np.empty(W)
         knb.transfer_walls(nb["wptr"], nb["ww"], old_row, nb["whist"], nb["wout"][:, 7].copy(),
                            st.pid, wp, ww, whist, wtc)
@@ -799,8 +799,8 @@ class Simulation:
                        ("p1", "p2", "hist", "out", "ptr", "idx", "wp", "ww", "whist", "wout",
                         "wptr")}
             for k, rows in (("live", "out"), ("wlive", "wout")):
-                # restarts written before the live flags: all 1 (a row is zeroed again at
-                # the first step its pair carries no force)
+                # restarts written before the live flags: all 1 (see _release in the
+                # generated kernels)
                 sim._nb[k] = (np.ascontiguousarray(z[f"nb_{k}"]) if f"nb_{k}" in z.files
                               else np.ones(sim._nb[rows].shape[0], np.uint8))
             sim._nb["hist_names"] = sim._km.history_names

@@ -228,29 +228,28 @@ def contact_energy(model, alpha, Rs, pp, _pr, h, _hr):
 
 
 @INLINE
-def _skip(hist, k, alpha, pair_params, mp):
-    if alpha >= -pair_params[mp, P_reach]:
-        return False
-    if hist[k, H_touched] != 0.0 or STATEFUL:
-        for q in range(hist.shape[1]):
-            hist[k, q] = 0.0
-    return True
+def _release(hist, out, live, k):
+    """Pair k is out of reach: zero its buffer row and, if it was touching (or a law outside the
+    tangential slot keeps history), its history row. Done once, when the pair leaves: live[k]
+    == 0 says it was done at an earlier step and nothing wrote either row since, so a pair that
+    stays apart costs its distance test only (a rebuild starts every live[k] at 1)."""
+    if live[k] != 0:
+        if hist[k, H_touched] != 0.0 or STATEFUL:
+            for q in range(hist.shape[1]):
+                hist[k, q] = 0.0
+        _zero_row(out, k)
+        live[k] = 0
 
 
 @INLINE
-def _clear(out, live, k):
-    """Zero force in buffer row k; written once when the pair stops carrying force (live[k]
-    then 0), not at every step it stays apart: most listed pairs of a bed are within the skin,
-    not touching."""
-    if live[k] != 0:
-        out[k, 0] = 0.0
-        out[k, 1] = 0.0
-        out[k, 2] = 0.0
-        out[k, 3] = 0.0
-        out[k, 4] = 0.0
-        out[k, 5] = 0.0
-        out[k, 6] = 0.0
-        live[k] = 0
+def _zero_row(out, k):
+    out[k, 0] = 0.0
+    out[k, 1] = 0.0
+    out[k, 2] = 0.0
+    out[k, 3] = 0.0
+    out[k, 4] = 0.0
+    out[k, 5] = 0.0
+    out[k, 6] = 0.0
 
 
 @INLINE
@@ -271,7 +270,7 @@ def _store(out, k, fn, ftx, fty, ftz, nx, ny, nz, s, tc):
 def pair_forces(x, v, omega, radius, mass, material, p1, p2, matpair, pair_params, pair_model,
                 hist, out, live, per, dt):
     """Per-pair force buffers out[k] = (F on 1 (3), n x F_t (3), lever-arm factor s (arm_i =
-    s r_i), shortest t_c estimate seen); live[k] = 0 while the pair is skipped (row zeroed)."""
+    s r_i), shortest t_c estimate seen); live[k] = 0 while the pair is out of reach."""
     for k in prange(p1.shape[0]):
         i = p1[k]
         j = p2[k]
@@ -281,8 +280,13 @@ def pair_forces(x, v, omega, radius, mass, material, p1, p2, matpair, pair_param
         d = math.sqrt(dx * dx + dy * dy + dz * dz)
         alpha = r1 + r2 - d
         mp = matpair[material[i], material[j]]
-        if _skip(hist, k, alpha, pair_params, mp) or d == 0.0:
-            _clear(out, live, k)
+        if alpha < -pair_params[mp, P_reach]:
+            _release(hist, out, live, k)
+            continue
+        if d == 0.0:
+            # coincident centres: no normal, no force; live stays as it is so that a later
+            # release still sees the history
+            _zero_row(out, k)
             continue
         nx = dx / d
         ny = dy / d
@@ -327,8 +331,8 @@ def wall_forces(x, v, omega, radius, mass, material, wp, ww, wall_point, wall_no
         r1 = radius[i]
         alpha = r1 - d
         mp = matpair[material[i], wall_mat[w]]
-        if _skip(hist, k, alpha, pair_params, mp):
-            _clear(out, live, k)
+        if alpha < -pair_params[mp, P_reach]:
+            _release(hist, out, live, k)
             continue
         a1 = d
         w1x = omega[i, 1] * nz - omega[i, 2] * ny
