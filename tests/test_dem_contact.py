@@ -151,3 +151,25 @@ def test_linear_spring_dashpot_contact_time_and_restitution():
     with pytest.raises(ValueError, match="exactly one of"):
         sim.set_contact("m", "m", law="linear-spring-dashpot")
         sim.run(1)
+
+
+def test_law_source_is_rewritten_to_index_whole_tables_by_row():
+    from dem.contact.compose import row_indexed
+    src = ("def f(alpha, pp, h):\n"
+           "    h[H_x] = pp[P_y] * alpha\n"
+           "    h[H_z] += 1.0\n"
+           "    return g(alpha, pp), q(h)\n")
+    out, tables = row_indexed(src)
+    assert tables
+    assert "def f(alpha, pp, _pr, h, _hr):" in out
+    assert "h[_hr, H_x] = pp[_pr, P_y] * alpha" in out
+    assert "h[_hr, H_z] += 1.0" in out
+    assert "g(alpha, pp, _pr)" in out and "q(h, _hr)" in out
+    # a scalar helper is left as written (it is compiled out of line)
+    helper = "def s(x):\n    return x * x\n"
+    assert row_indexed(helper) == (helper, False)
+    # a table-reading law is inlined into the parallel loops: no loop allowed in it
+    with pytest.raises(ValueError, match="loop"):
+        row_indexed("def f(pp, h):\n    for q in range(3):\n        h[q] = 0.0\n")
+    with pytest.raises(ValueError, match="reserved"):
+        row_indexed("def f(pp, h):\n    _pr = 1\n    return pp[_pr]\n")

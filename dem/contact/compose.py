@@ -2,8 +2,9 @@
 
 For the models (one law per slot) that a scene uses, this writes ``contact_<hash>.py`` holding
 the parameter and history index constants, the source text of the used laws (copied with
-``inspect.getsource``), one ``_model_<m>`` function per model, a ``contact_model`` dispatcher
-and the parallel pair and wall force loops. The hash covers the law modules' source, this
+``inspect.getsource`` and rewritten to index whole tables by row, see ``row_indexed``), one
+``_model_<m>`` function per model, a ``contact_model`` dispatcher and the parallel pair and
+wall force loops. The hash covers the law modules' source, this
 file and the model list, so an edited law gets a new file and a dry elastic scene never
 compiles adhesion code. Existing files are never rewritten (numba's cache keys on the file's
 modification time). See docs/contact-laws.md.
@@ -24,9 +25,10 @@ from pathlib import Path
 from dem.contact.registry import BUILTIN_PARAMS, ENGINE_HISTORY, SLOTS, ContactLaw, get_law
 
 TEMPLATE_VERSION = "2"
-# Numba decorator of every law function and glue helper: inlined into the force loops at numba
-# IR level, so the loops have no out-of-line calls; division by zero gives inf/nan instead of
-# keeping a raise path in the loop (the laws guard their divisions themselves).
+# Numba decorator of the law functions that read pp or h and of the glue: inlined into the
+# force loops at numba IR level, so the loops make no out-of-line call with an array argument;
+# division by zero gives inf/nan instead of keeping a raise path in the loop (the laws guard
+# their divisions themselves).
 _INLINE = '@njit(cache=True, inline="always", error_model="numpy")'
 # scalar helpers (root finders and the like) stay out of line: they take no arrays, so a call
 # costs no reference counting, and inlining their loops into a parallel loop makes numba's
