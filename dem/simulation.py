@@ -93,7 +93,7 @@ class Simulation:
         self._has_drag = False
         self._prepared = False
         self._nb = None
-        self._slab = None           # pair-search scratch (n, partners), kept between rebuilds
+        self._slab_width = 16       # partner slots per particle of the pair search
         self._km = None
         self._stage = 0
 
@@ -513,22 +513,23 @@ class Simulation:
         order, cell_start = knb.cell_sort(st.x, lo, cs, nc)
         st.permute(order)
         counts = np.empty(n, np.int64)
-        cap = self._slab.shape[1] if self._slab is not None else 0
-        if self._slab is None or self._slab.shape[0] < n:
-            self._slab = np.empty((n, max(cap, 16)), np.int32)
+        # the slab is freed after each build (it would add to the peak, when the old and new
+        # lists coexist) but its width is kept, so that a second search stays the rare case
+        slab = np.empty((n, self._slab_width), np.int32)
         knb.search_pairs(st.x, st.radius, cell_start, lo, cs, nc, self.periodic, cut_extra,
-                         self._slab[:n], counts)
+                         slab, counts)
         most = int(counts.max()) if n else 0
-        if most > self._slab.shape[1]:
-            # kept for later rebuilds, with room to grow: a second search is the rare case
-            self._slab = np.empty((n, most + most // 4 + 1), np.int32)
+        if most > self._slab_width:
+            self._slab_width = most + most // 4 + 1
+            slab = np.empty((n, self._slab_width), np.int32)
             knb.search_pairs(st.x, st.radius, cell_start, lo, cs, nc, self.periodic,
-                             cut_extra, self._slab[:n], counts)
+                             cut_extra, slab, counts)
         offsets = np.empty(n + 1, np.int64)
         P = int(counts.sum())
         p1 = np.empty(P, np.int32)
         p2 = np.empty(P, np.int32)
-        knb.pairs_from_slab(self._slab[:n], counts, st.pid, offsets, p1, p2)
+        knb.pairs_from_slab(slab, counts, st.pid, offsets, p1, p2)
+        del slab
         width = self._km.width
         hist = np.empty((P, width))
         out = np.zeros((P, 8))

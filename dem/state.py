@@ -21,7 +21,7 @@ class State:
     """
 
     def __init__(self):
-        self._scratch: dict = {}
+        self._scratch = None
         for name, shape in FIELDS.items():
             setattr(self, name, np.zeros((0, *shape), INT_FIELDS.get(name, np.float64)))
 
@@ -41,15 +41,14 @@ class State:
     def permute(self, order: np.ndarray) -> None:
         """Reorder rows in place (new row r = old row order[r]); array identities are kept."""
         from dem.kernels.neighbours import permute_rows
-        n = self.n
-        need = 3 * n
-        for dtype in (np.float64, np.int64, np.int32):
-            if self._scratch.get(dtype) is None or self._scratch[dtype].shape[0] < need:
-                # one scratch row set per dtype, kept between rebuilds
-                self._scratch[dtype] = np.empty(need, dtype)
+        need = 3 * self.n
+        if self._scratch is None or self._scratch.shape[0] < need:
+            # one float64 buffer for the widest field, kept between rebuilds; the integer
+            # fields (8 and 4 B items) use it through a view
+            self._scratch = np.empty(need, np.float64)
         for name in FIELDS:
             a = getattr(self, name)
-            permute_rows(a, order, self._scratch[a.dtype.type])
+            permute_rows(a, order, self._scratch.view(a.dtype))
 
     def index_of(self, pid) -> np.ndarray:
         """Current rows of the given persistent ids."""
