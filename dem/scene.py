@@ -42,7 +42,8 @@ def simulation_from_config(cfg: dict, base_dir=".", with_particles: bool = False
     from dem.simulation import Simulation
     cfg = check_scene(cfg, file)
     sim = Simulation(gravity=cfg.get("gravity", (0, 0, 0)), skin=cfg.get("skin"),
-                     overlap_tolerance=cfg.get("overlap_tolerance", 0.01))
+                     overlap_tolerance=cfg.get("overlap_tolerance", 0.01),
+                     skin_max=cfg.get("skin_max"))
     for m in cfg.get("materials", []):
         sim.add_material(Material.from_dict(dict(m)))
     for p in cfg.get("periodic", []):

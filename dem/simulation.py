@@ -71,12 +71,14 @@ class Stats:
 class Simulation:
     """A DEM scene: materials, particles, walls, contact models; ``run`` advances it.
 
-    gravity (3,) [m/s^2]; skin [m] Verlet skin (default 0.1 mean diameter);
+    gravity (3,) [m/s^2]; skin [m] Verlet skin (default 0.1 mean diameter); skin_max [m]: when
+    given (> skin), the skin adapts between skin and skin_max to the rebuild interval (see
+    ``_adapt_skin``); results do not depend on the skin, only the cost does;
     overlap_tolerance [-]: largest initial overlap accepted, as a fraction of the smaller radius.
     """
 
     def __init__(self, gravity=(0.0, 0.0, 0.0), skin: float | None = None,
-                 overlap_tolerance: float = 0.01):
+                 overlap_tolerance: float = 0.01, skin_max: float | None = None):
         try:
             g = np.asarray(gravity, float).reshape(-1)
         except (TypeError, ValueError):
@@ -91,6 +93,12 @@ class Simulation:
         if isinstance(overlap_tolerance, bool) or not isinstance(overlap_tolerance, numbers.Real) \
                 or not 0 <= overlap_tolerance < 1:
             raise ValueError(f"overlap_tolerance must be a number in [0, 1), got {overlap_tolerance!r}")
+        if skin_max is not None and not (math.isfinite(skin_max) and skin_max > 0
+                                         and (skin is None or skin_max >= skin)):
+            raise ValueError(f"skin_max must be finite, > 0 m and >= skin, got {skin_max}")
+        self.skin_max = skin_max
+        self._skin0 = skin             # the skin asked for (self.skin adapts when skin_max)
+        self._build_step = 0           # step count at the last neighbour build
         self.overlap_tolerance = float(overlap_tolerance)
         self.materials: list[Material] = []
         self._mat_index: dict[str, int] = {}
@@ -109,6 +117,7 @@ class Simulation:
         self._nb = None
         self._pid_checked = 0          # pids below this passed the initial-overlap check
         self._dt_checked = False
+        self._slab_width = 16       # partner slots per particle of the pair search
         self._km = None
         self._stage = 0
 
@@ -447,6 +456,10 @@ class Simulation:
             raise ValueError("dt is not set: call sim.set_timestep(fraction) or set sim.dt [s]")
         if self.skin is None:
             self.skin = 0.2 * float(st.radius.mean())
+        if self._skin0 is None:
+            self._skin0 = self.skin
+        if self.skin_max is not None and self.skin_max < self.skin:
+            raise ValueError(f"skin_max ({self.skin_max} m) is below the skin ({self.skin} m)")
         self._check_dt(self._dt)
 
     def _check_dt(self, dt: float) -> None:
@@ -481,6 +494,7 @@ class Simulation:
             self._nb = _empty_lists(self._km.width)
         elif self._nb["hist"].shape[1] != self._km.width:
             self._remap_history()
+        self._build_step = self.stats.steps
         self._rebuild()
         # particles added after a run are checked like those of the start; the overlaps of
         # the others are the run's own
@@ -550,6 +564,31 @@ class Simulation:
                 self.stats.min_contact_time = min(self.stats.min_contact_time,
                                                   float(nb[key][:, 7].min()))
 
+    # rebuild intervals [steps] outside which the adaptive skin grows or shrinks; a rebuild
+    # costs a few steps' worth of force work, an extra listed pair apart a fifth of a touching
+    # one, so a list that lasts 25-200 steps is near the cheapest for dense and dilute beds
+    SKIN_GROW_BELOW = 25
+    SKIN_SHRINK_ABOVE = 200
+
+    def _adapt_skin(self, step: int) -> None:
+        """With skin_max: skin x 1.25 (up to skin_max) after a list that lasted fewer than
+        SKIN_GROW_BELOW steps, x 0.8 (down to the skin asked for) after one that lasted more
+        than SKIN_SHRINK_ABOVE; a periodic axis caps the cut-off below half its length."""
+        interval = step - self._build_step
+        self._build_step = step
+        if self.skin_max is None or interval <= 0:
+            return
+        skin = self.skin
+        if interval < self.SKIN_GROW_BELOW:
+            skin = min(1.25 * skin, self.skin_max)
+        elif interval > self.SKIN_SHRINK_ABOVE:
+            skin = max(0.8 * skin, self._skin0)
+        rc0 = 2.0 * float(self.state.radius.max()) + self._reach_max
+        for a in range(3):
+            if self.periodic[a] > 0:
+                skin = min(skin, max(0.5 * self.periodic[a] / (1.0 + 1e-9) - rc0, self.skin))
+        self.skin = skin
+
     def _rebuild(self) -> None:
         st, nb = self.state, self._nb
         # a NaN would otherwise sort into no cell and spread silently through the contacts
@@ -586,18 +625,28 @@ class Simulation:
             cs[a] = Ls[a] / nc[a] if nc[a] > 1 else max(Ls[a], cs0) * (1.0 + 1e-12) + 1e-300
         order, cell_start = knb.cell_sort(st.x, lo, cs, nc)
         st.permute(order)
-        offsets = np.zeros(n + 1, np.int64)
-        knb.search_pairs(st.x, st.radius, st.pid, cell_start, lo, cs, nc, self.periodic,
-                         cut_extra, True, offsets, nb["p1"], nb["p2"])
-        knb.prefix_sum(offsets)
-        P = int(offsets[n])
+        counts = np.empty(n, np.int64)
+        # the slab is freed after each build (it would add to the peak, when the old and new
+        # lists coexist) but its width is kept, so that a second search stays the rare case
+        slab = np.empty((n, self._slab_width), np.int32)
+        knb.search_pairs(st.x, st.radius, cell_start, lo, cs, nc, self.periodic, cut_extra,
+                         slab, counts)
+        most = int(counts.max()) if n else 0
+        if most > self._slab_width:
+            self._slab_width = most + most // 4 + 1
+            slab = np.empty((n, self._slab_width), np.int32)
+            knb.search_pairs(st.x, st.radius, cell_start, lo, cs, nc, self.periodic,
+                             cut_extra, slab, counts)
+        offsets = np.empty(n + 1, np.int64)
+        P = int(counts.sum())
         p1 = np.empty(P, np.int32)
         p2 = np.empty(P, np.int32)
-        knb.search_pairs(st.x, st.radius, st.pid, cell_start, lo, cs, nc, self.periodic,
-                         cut_extra, False, offsets, p1, p2)
+        knb.pairs_from_slab(slab, counts, st.pid, offsets, p1, p2)
+        del slab
         width = self._km.width
         hist = np.empty((P, width))
         out = np.zeros((P, 8))
+        live = np.ones(P, np.uint8)          # carried history rows may be touching
         tc = np.empty(P)
         knb.transfer_pairs(nb["ptr"], nb["idx"], nb["p1"], nb["p2"], old_pid, old_row,
                            nb["hist"], nb["out"][:, 7].copy(), st.pid, p1, p2, hist, tc)
@@ -614,12 +663,14 @@ class Simulation:
                          woff, wp, ww)
         whist = np.empty((W, width))
         wout = np.zeros((W, 8))
+        wlive = np.ones(W, np.uint8)
         wtc = np.empty(W)
         knb.transfer_walls(nb["wptr"], nb["ww"], old_row, nb["whist"], nb["wout"][:, 7].copy(),
                            st.pid, wp, ww, whist, wtc)
         wout[:, 7] = wtc
-        nb.update(p1=p1, p2=p2, hist=hist, out=out, ptr=ptr, idx=idx, wp=wp, ww=ww,
-                  whist=whist, wout=wout, wptr=woff, hist_names=self._km.history_names)
+        nb.update(p1=p1, p2=p2, hist=hist, out=out, live=live, ptr=ptr, idx=idx, wp=wp, ww=ww,
+                  whist=whist, wout=wout, wlive=wlive, wptr=woff,
+                  hist_names=self._km.history_names)
         st.x_build[...] = st.x
         self._wall_travel = np.zeros(1)
         self._disp2 = np.empty(n)
@@ -660,9 +711,9 @@ class Simulation:
                 self.gravity, self._dt, st.x_build, self.periodic_lo, self.periodic,
                 self._disp2, 0.5 * self.skin, self._wall_travel, self._wall_speed,
                 nb["p1"], nb["p2"], self._matpair, self._pair_params_arr, self._pair_model,
-                nb["hist"], nb["out"], nb["ptr"], nb["idx"], nb["wp"], nb["ww"],
+                nb["hist"], nb["out"], nb["live"], nb["ptr"], nb["idx"], nb["wp"], nb["ww"],
                 self._wall_point, self._wall_normal, self._wall_vel, self._wall_mat,
-                nb["whist"], nb["wout"], nb["wptr"])
+                nb["whist"], nb["wout"], nb["wlive"], nb["wptr"])
 
     def _gather(self, do_kick: bool) -> None:
         st, nb = self.state, self._nb
@@ -676,11 +727,11 @@ class Simulation:
         st, nb, mod = self.state, self._nb, self._km.module
         mod.pair_forces(st.x, st.v, st.omega, st.radius, st.mass, st.material, nb["p1"],
                         nb["p2"], self._matpair, self._pair_params_arr, self._pair_model,
-                        nb["hist"], nb["out"], self.periodic, 0.0)
+                        nb["hist"], nb["out"], nb["live"], self.periodic, 0.0)
         mod.wall_forces(st.x, st.v, st.omega, st.radius, st.mass, st.material, nb["wp"],
                         nb["ww"], self._wall_point, self._wall_normal, self._wall_vel,
                         self._wall_mat, self._matpair, self._pair_params_arr, self._pair_model,
-                        nb["whist"], nb["wout"], 0.0)
+                        nb["whist"], nb["wout"], nb["wlive"], 0.0)
         for fcb in self._force_callbacks:
             fcb(self)
         self._gather(False)
@@ -706,6 +757,7 @@ class Simulation:
             k, code = mod.advance(nsteps - done, self._stage, split, *self._args())
             done += k
             if code == 1:
+                self._adapt_skin(self.stats.steps + done)
                 self._rebuild()
                 self._stage = 1
             elif code == 2:
@@ -845,7 +897,8 @@ class Simulation:
 
     # ------------------------------------------------------------------ persistence
     def to_config(self) -> dict:
-        return {"gravity": self.gravity.tolist(), "skin": self.skin,
+        return {"gravity": self.gravity.tolist(), "skin": self._skin0,
+                **({"skin_max": self.skin_max} if self.skin_max is not None else {}),
                 "overlap_tolerance": self.overlap_tolerance,
                 "materials": [m.to_dict() for m in self.materials],
                 "contacts": [{"materials": [self.materials[a].name, self.materials[b].name],
@@ -861,7 +914,8 @@ class Simulation:
         """Atomic npz restart: state, neighbour lists, history, stats, the whole scene."""
         self._prepare()
         arrays = {f"state_{k}": v for k, v in self.state.arrays().items()}
-        for k in ("p1", "p2", "hist", "out", "ptr", "idx", "wp", "ww", "whist", "wout", "wptr"):
+        for k in ("p1", "p2", "hist", "out", "live", "ptr", "idx", "wp", "ww", "whist", "wout",
+                  "wlive", "wptr"):
             arrays[f"nb_{k}"] = self._nb[k]
         arrays["wall_point"] = self._wall_point
         arrays["wall_travel"] = self._wall_travel
@@ -912,6 +966,11 @@ class Simulation:
             sim._nb = {k: np.ascontiguousarray(z[f"nb_{k}"]) for k in
                        ("p1", "p2", "hist", "out", "ptr", "idx", "wp", "ww", "whist", "wout",
                         "wptr")}
+            for k, rows in (("live", "out"), ("wlive", "wout")):
+                # restarts written before the live flags: all 1 (see _release in the
+                # generated kernels)
+                sim._nb[k] = (np.ascontiguousarray(z[f"nb_{k}"]) if f"nb_{k}" in z.files
+                              else np.ones(sim._nb[rows].shape[0], np.uint8))
             sim._nb["hist_names"] = sim._km.history_names
             sim._wall_point = np.ascontiguousarray(z["wall_point"])
             sim._wall_travel = np.ascontiguousarray(z["wall_travel"])
@@ -924,6 +983,7 @@ class Simulation:
 def _empty_lists(width: int) -> dict:
     e32 = np.empty(0, np.int32)
     return {"p1": e32, "p2": e32.copy(), "hist": np.zeros((0, width)), "out": np.zeros((0, 8)),
-            "ptr": np.zeros(1, np.int64), "idx": np.empty(0, np.int32), "wp": e32.copy(),
-            "ww": e32.copy(), "whist": np.zeros((0, width)), "wout": np.zeros((0, 8)),
-            "wptr": np.zeros(1, np.int64), "hist_names": ()}
+            "live": np.zeros(0, np.uint8), "ptr": np.zeros(1, np.int64),
+            "idx": np.empty(0, np.int32), "wp": e32.copy(), "ww": e32.copy(),
+            "whist": np.zeros((0, width)), "wout": np.zeros((0, 8)),
+            "wlive": np.zeros(0, np.uint8), "wptr": np.zeros(1, np.int64), "hist_names": ()}

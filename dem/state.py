@@ -59,6 +59,7 @@ class State:
     """
 
     def __init__(self):
+        self._scratch = None
         for name, shape in FIELDS.items():
             setattr(self, name, np.zeros((0, *shape), INT_FIELDS.get(name, np.float64)))
 
@@ -77,9 +78,15 @@ class State:
 
     def permute(self, order: np.ndarray) -> None:
         """Reorder rows in place (new row r = old row order[r]); array identities are kept."""
+        from dem.kernels.neighbours import permute_rows
+        need = 3 * self.n
+        if self._scratch is None or self._scratch.shape[0] < need:
+            # one float64 buffer for the widest field, kept between rebuilds; the integer
+            # fields (8 and 4 B items) use it through a view
+            self._scratch = np.empty(need, np.float64)
         for name in FIELDS:
             a = getattr(self, name)
-            a[...] = a[order]
+            permute_rows(a, order, self._scratch.view(a.dtype))
 
     def index_of(self, pid) -> np.ndarray:
         """Current rows of the given persistent ids."""
