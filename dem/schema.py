@@ -282,6 +282,7 @@ def particles_entry() -> Block:
 
 def scene_block(with_particles: bool = True) -> Block:
     entries = {"gravity": Vec(unit="m/s^2"), "skin": Nullable(Num(gt=0.0, unit="m")),
+               "skin_max": Nullable(Num(gt=0.0, unit="m")),
                "overlap_tolerance": Num(ge=0.0), "materials": ListOf(material_block(), min_len=1),
                "contacts": ListOf(contact_block()), "walls": ListOf(wall_block()),
                "periodic": ListOf(Block({"axis": Int(ge=0, le=2), "lo": Num(unit="m"), "hi": Num(unit="m")},
