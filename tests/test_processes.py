@@ -3,7 +3,6 @@ reported (never a hang), no solver outlives its Python side, one run per case, a
 message carries its run's id."""
 import json
 import os
-import shutil
 import signal
 import subprocess
 import sys
@@ -12,9 +11,10 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import uniform_bed_fields
 
 from coupler.bridges import BridgeError, FileBridge, MPIBridge
-from coupler.bridges.foamcase import FOAM_CASES, prepare_case, set_entry
+from coupler.bridges.foamcase import set_entry
 from coupler.bridges.lock import LOCK_NAME, pid_alive, process_start
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -36,20 +36,6 @@ time.sleep(300)
 """
 
 
-@pytest.fixture(scope="module")
-def meshed(tmp_path_factory):
-    return prepare_case(FOAM_CASES / "solverErgun", tmp_path_factory.mktemp("base") / "case")
-
-
-@pytest.fixture
-def case(meshed, tmp_path):
-    dst = tmp_path / "case"
-    shutil.copytree(meshed, dst)
-    return dst
-
-
-def _fields(n):
-    return {"eps": np.full(n, 0.404), "Ksl": np.full(n, 1e5), "Us": np.zeros((n, 3)), "f": np.zeros((n, 3))}
 
 
 def _solvers_of(case: Path) -> list[int]:
@@ -168,7 +154,7 @@ def test_solver_stops_when_its_python_side_is_killed(case, bridge):
     assert time.monotonic() - t0 < 3.0  # bridgeTimeout is 60 s in this case
     # the stale lock of the killed run does not stop the next one
     with FileBridge(case, timeout=30) as br:
-        assert br.exchange(0, _fields(br.n_cells))["U"].shape == (br.n_cells, 3)
+        assert br.exchange(0, uniform_bed_fields(br.n_cells))["U"].shape == (br.n_cells, 3)
     assert not (case / LOCK_NAME).exists()
 
 
@@ -203,7 +189,7 @@ def test_orphan_solver_of_a_dead_run_is_killed_with_a_message(case, capfd):
     try:
         _lock(case, None, [orphan])
         with FileBridge(case, timeout=30) as br:
-            br.exchange(0, _fields(br.n_cells))
+            br.exchange(0, uniform_bed_fields(br.n_cells))
             assert orphan.wait(5) == -signal.SIGKILL
         err = capfd.readouterr().err
         assert f"killed the orphan solver process(es) {orphan.pid}" in err and "run 42" in err
@@ -229,11 +215,11 @@ def test_a_case_held_by_a_live_run_is_refused(case):
 def test_message_of_another_run_is_refused_by_the_solver(case, kind):
     br = kind(case, timeout=30)
     br.start()
-    br.exchange(0, _fields(br.n_cells))
+    br.exchange(0, uniform_bed_fields(br.n_cells))
     own = br.run_id
     br.run_id = own + 1  # as if another run wrote into this case
     with pytest.raises(BridgeError, match=rf"carries run id {own + 1}; this solver belongs to run {own}"):
-        br.exchange(1, _fields(br.n_cells))
+        br.exchange(1, uniform_bed_fields(br.n_cells))
     br.close()
 
 
@@ -241,7 +227,7 @@ def test_solver_message_of_another_run_is_refused_by_python(case):
     br = FileBridge(case, timeout=30)
     br.start()
     own = br.run_id
-    br.exchange(0, _fields(br.n_cells))
+    br.exchange(0, uniform_bed_fields(br.n_cells))
     wait = br._wait_for
 
     def wait_then_forge(path, what):  # the answer replaced by a stale file of another run
@@ -252,7 +238,7 @@ def test_solver_message_of_another_run_is_refused_by_python(case):
 
     br._wait_for = wait_then_forge
     with pytest.raises(BridgeError, match=rf"carries run id {own ^ 0x5A5A}, this run is {own}"):
-        br.exchange(1, _fields(br.n_cells))
+        br.exchange(1, uniform_bed_fields(br.n_cells))
     assert br.proc.poll() is not None
 
 

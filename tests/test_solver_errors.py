@@ -1,30 +1,16 @@
 """Bad input stops demfoamSolver (or the bridge) with a message naming the field or entry."""
 import re
-import shutil
 import subprocess
 import time
 
 import numpy as np
 import pytest
+from conftest import uniform_bed_fields
 
 from coupler.bridges import BridgeError, FileBridge, MPIBridge
-from coupler.bridges.foamcase import FOAM_CASES, foam_env, prepare_case, remove_entry, set_entry, solver_path
+from coupler.bridges.foamcase import foam_env, remove_entry, set_entry, solver_path
 
 
-@pytest.fixture(scope="module")
-def meshed(tmp_path_factory):
-    return prepare_case(FOAM_CASES / "solverErgun", tmp_path_factory.mktemp("base") / "case")
-
-
-@pytest.fixture
-def case(meshed, tmp_path):
-    dst = tmp_path / "case"
-    shutil.copytree(meshed, dst)
-    return dst
-
-
-def _fields(n):
-    return {"eps": np.full(n, 0.404), "Ksl": np.full(n, 1e5), "Us": np.zeros((n, 3)), "f": np.zeros((n, 3))}
 
 
 def _run_standalone(case):
@@ -74,7 +60,7 @@ def test_bridge_option_must_be_known(case):
 def test_received_eps_out_of_range_names_field_and_cell(case, kind):
     br = kind(case, check_fields=False, timeout=20)
     br.start()
-    flds = _fields(br.n_cells)
+    flds = uniform_bed_fields(br.n_cells)
     flds["eps"][123] = 1.5
     with pytest.raises(BridgeError, match=r"field 'eps' \(bridge step 0\) = 1.5 in cell 123"):
         br.exchange(0, flds)
@@ -83,8 +69,8 @@ def test_received_eps_out_of_range_names_field_and_cell(case, kind):
 
 def test_received_negative_ksl_is_refused(case):
     with FileBridge(case, check_fields=False, timeout=20) as br:
-        br.exchange(0, _fields(br.n_cells))
-        flds = _fields(br.n_cells)
+        br.exchange(0, uniform_bed_fields(br.n_cells))
+        flds = uniform_bed_fields(br.n_cells)
         flds["Ksl"][7] = -1.0
         with pytest.raises(BridgeError, match=r"field 'Ksl' \(bridge step 1\) = -1 .*cell 7"):
             br.exchange(1, flds)
@@ -93,7 +79,7 @@ def test_received_negative_ksl_is_refused(case):
 def test_missing_field_in_the_bridge_file_is_named(case):
     br = FileBridge(case, check_fields=False, timeout=20)
     br.start()
-    flds = _fields(br.n_cells)
+    flds = uniform_bed_fields(br.n_cells)
     del flds["f"]
     with pytest.raises(BridgeError, match="field 'f' is missing"):
         br.exchange(0, flds)
@@ -102,7 +88,7 @@ def test_missing_field_in_the_bridge_file_is_named(case):
 
 def test_python_side_refuses_nan_before_sending(case):
     with FileBridge(case, timeout=20) as br:
-        flds = _fields(br.n_cells)
+        flds = uniform_bed_fields(br.n_cells)
         flds["Us"][3, 1] = np.nan
         with pytest.raises(BridgeError, match="'Us'"):
             br.exchange(0, flds)
@@ -119,7 +105,7 @@ def test_coupling_interval_mismatch_python_side(case):
 def test_dead_solver_is_reported_within_seconds(case, kind):
     br = kind(case, timeout=60)
     br.start()
-    br.exchange(0, _fields(br.n_cells))
+    br.exchange(0, uniform_bed_fields(br.n_cells))
     if kind is FileBridge:
         br.proc.kill()
     else:
@@ -127,7 +113,7 @@ def test_dead_solver_is_reported_within_seconds(case, kind):
         os.kill(br._pids[0], 9)
     t0 = time.monotonic()
     with pytest.raises(BridgeError, match="exited"):
-        br.exchange(1, _fields(br.n_cells))
+        br.exchange(1, uniform_bed_fields(br.n_cells))
     assert time.monotonic() - t0 < 5.0
     br.close()
 
@@ -136,7 +122,7 @@ def test_solver_times_out_when_the_partner_goes_quiet(case):
     set_entry(case / "constant/couplingProperties", "bridgeTimeout", 0.5)
     br = FileBridge(case, timeout=20)
     br.start()
-    br.exchange(0, _fields(br.n_cells))
+    br.exchange(0, uniform_bed_fields(br.n_cells))
     t0 = time.monotonic()
     rc = br.proc.wait(10)       # nothing more is sent
     assert time.monotonic() - t0 < 5.0
