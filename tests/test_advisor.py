@@ -185,8 +185,8 @@ def test_jkr_plastic_energy_returns_the_unloading_work():
     th = ad.jkr_plastic_unloading(4 * a_y, E_STAR, R, GAM, PY)
     assert p.history["jp_rp"] == pytest.approx(th["R_p"], rel=1e-6)
 
-    def energy(al):
-        return p.km.module.contact_energy(0, al, R, p.pp, p.h)
+    assert p.Rs == R  # a sphere on a wall: R* = R
+    energy = p.energy
     al_end = th["alpha_break"] + 0.05 * (al_star - th["alpha_break"])
     als = np.linspace(al_star, al_end, 20001)
     e0 = energy(al_star)
