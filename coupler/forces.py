@@ -1,4 +1,4 @@
-"""Fluid forces on particles, for the two momentum formulations of the solver (issue 2).
+"""Fluid forces on particles, for the two momentum formulations of the solver.
 
 ``PGF`` (pressure-gradient force, Kafui, Thornton & Adams 2002, the seed's model A):
     f_fp,i = -V_i grad p + V_i div tau + eps f_d,i,

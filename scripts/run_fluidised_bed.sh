@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The fluidised bed from fixed bed to bubbling (issue 5; foam_cases/fluidisedBed/README.md).
+# The fluidised bed from fixed bed to bubbling (foam_cases/fluidisedBed/README.md).
 #   scripts/run_fluidised_bed.sh            small default (~10 min on 2 cores)
 #   scripts/run_fluidised_bed.sh --full     the 100,000-particle case
 #   scripts/run_fluidised_bed.sh --help     all options (--out, --bridge, --formulation, --E-run, --quick)

@@ -1,4 +1,4 @@
-"""Issue 6 laws through the engine's generated kernels (ContactProbe), the verification cases
+"""The contact family's laws through the engine's generated kernels (ContactProbe), the verification cases
 (quick variants) and the physics advisor against hand formulas."""
 import json
 import math

@@ -1,4 +1,4 @@
-"""solver-bridges: file and MPI bridges give the same fluid, serial and decomposed (issue 2)."""
+"""solver-bridges: file and MPI bridges give the same fluid, serial and decomposed."""
 import pytest
 from coupler.verification.solver_cases import solver_bridges
 

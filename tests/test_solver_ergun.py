@@ -1,4 +1,4 @@
-"""solver-ergun: the fixed-bed pressure drop of demfoamSolver against Ergun (issue 2)."""
+"""solver-ergun: the fixed-bed pressure drop of demfoamSolver against Ergun."""
 import pytest
 from coupler.verification.solver_cases import ERGUN, ergun_dp, ergun_ksl_pgf, solver_ergun
 

@@ -1,4 +1,4 @@
-"""solver-mass: continuity d(eps)/dt + div(eps u) = 0 in a closed box (issue 2)."""
+"""solver-mass: continuity d(eps)/dt + div(eps u) = 0 in a closed box."""
 import numpy as np
 import pytest
 

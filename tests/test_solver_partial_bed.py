@@ -1,5 +1,5 @@
 """solver-partial-bed: a packed bed under an empty column, pressure drop vs the integral
-of the momentum sink (issue 2; the bed surface is a jump in eps and Ksl)."""
+of the momentum sink (the bed surface is a jump in eps and Ksl)."""
 import numpy as np
 import pytest
 

@@ -1,4 +1,4 @@
-"""The fluidised-bed case of issue 5: analytic predictions, the velocity protocol, the
+"""The fluidised-bed case: analytic predictions, the velocity protocol, the
 post-processing of its pressure-drop, bed-height and void-fraction records, and the plots.
 
 Modules:

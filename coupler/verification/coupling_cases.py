@@ -1,4 +1,4 @@
-"""Verification of the coupled CFD-DEM loop (issue 4): DEM engine + coupler + demfoamSolver.
+"""Verification of the coupled CFD-DEM loop: DEM engine + coupler + demfoamSolver.
 
 ``single-particle-settling``
     One sphere settles in water in a closed box of 3 x 3 x 3 cells of 20 d (eps -> 1:

@@ -1,4 +1,4 @@
-"""Verification cases of the fluidised bed (issue 5).
+"""Verification cases of the fluidised bed.
 
 ``fluidised-bed-small``: the small bed (``quick``: the test-suite variant, a 2 x 2-cell column
 and five velocities) run through the whole protocol, checked against the analytic bed:

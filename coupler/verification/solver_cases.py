@@ -1,4 +1,4 @@
-"""Verification of the fluid solver (issue 2): Ergun column, mass conservation, bridges.
+"""Verification of the fluid solver: Ergun column, mass conservation, bridges.
 
 Each case copies a case from foam_cases/ to a temporary folder, meshes it, runs
 demfoamSolver with a Python partner that prescribes the particle fields, and compares

@@ -1,6 +1,6 @@
 """Benchmark `dem-bed`: throughput, memory and JIT time of the DEM engine on a walled bed.
 
-Scene (issue 3, section 6): monodisperse spheres d = 1 mm, density 2500 kg/m^3, E = 5 MPa,
+Scene: monodisperse spheres d = 1 mm, density 2500 kg/m^3, E = 5 MPa,
 nu = 0.3, friction 0.5, restitution 0.9 (particles and walls alike), a closed box of six
 plane walls, gravity 9.81 m/s^2, dt = 1e-5 s, skin 0.1 d, N = 20,000 and 100,000.
 

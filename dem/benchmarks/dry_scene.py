@@ -1,11 +1,11 @@
-"""`dem-dry-scene`: a dry elastic scene does not pay for the contact family (issue 6).
+"""`dem-dry-scene`: a dry elastic scene does not pay for the contact family.
 
 The same dense dem-bed scene (hertz-mindlin + Thornton damping, the dem-bed material) runs
 with two copies of the engine:
 
 * ``full``: the engine as it is, with every law of docs/contact-family.md registered;
 * ``dry``:  a temporary copy of ``dem/`` with the contact-family law files removed (the
-  engine as it was before issue 6: Hertz, linear spring, the dampings, Mindlin-Deresiewicz).
+  engine without Thornton's contact family: Hertz, linear spring, the dampings, Mindlin-Deresiewicz).
 
 Each run is a fresh subprocess (1 thread) that times ``sim.run(steps)`` after a warm-up.
 Runs alternate full/dry so that a change of machine load hits both alike; the figure is the
@@ -26,7 +26,7 @@ from pathlib import Path
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[2]
-# the laws issue 6 added; removing them gives the engine of issue 3
+# the contact family's laws; removing them gives the engine with the basic laws only
 CONTACT_FAMILY_FILES = (
     "contact/normal/thornton_plastic.py", "contact/normal/jkr.py", "contact/normal/dmt.py",
     "contact/normal/jkr_plastic.py", "contact/normal/none.py",

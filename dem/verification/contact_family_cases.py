@@ -1,4 +1,4 @@
-"""Verification of Thornton's contact family (issue 6), driven through the DEM engine.
+"""Verification of Thornton's contact family, driven through the DEM engine.
 
 Every case builds a ``dem.Simulation`` (a sphere on a wall or two spheres) and compares what
 the engine produces with the closed forms of ``dem.contact.theory``. Prescribed motion is made

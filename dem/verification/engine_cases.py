@@ -1,4 +1,4 @@
-"""Engine verification: energy conservation and time-step convergence (issue 3, section 5)."""
+"""Engine verification: energy conservation and time-step convergence."""
 from __future__ import annotations
 
 import math

@@ -1,4 +1,4 @@
-"""Closed-form contact mechanics of Thornton's contact family (issue 6).
+"""Closed-form contact mechanics of Thornton's contact family.
 
 Pure numpy/scipy, no engine: these functions are the independent references that the
 contact laws in ``dem/contact`` are verified against, and the numbers the physics advisor
