@@ -329,6 +329,13 @@ class Simulation:
     def external_force(self, value) -> None:
         self.state.external_force[...] = value
 
+    @property
+    def wall_points(self) -> np.ndarray:
+        """(n_walls, 3) [m] the current point of every wall (moved by its velocity so far)."""
+        if getattr(self, "_wall_point", None) is None or len(self._wall_point) != len(self.walls):
+            return np.array([w.point for w in self.walls], float).reshape(len(self.walls), 3)
+        return self._wall_point.copy()
+
     def add_force_callback(self, fn) -> None:
         """fn(sim) runs every step after the contact forces, before the second half kick."""
         self._force_callbacks.append(fn)
@@ -440,7 +447,13 @@ class Simulation:
 
     def _wall_arrays(self):
         nw = len(self.walls)
+        # walls keep the position they have travelled to (a re-preparation after add_particles
+        # or set_contact must not move a lid back to its start); new walls start at their point
+        old = getattr(self, "_wall_point", None)
         self._wall_point = np.array([w.point for w in self.walls], float).reshape(nw, 3)
+        if old is not None and self._nb is not None:
+            k = min(len(old), nw)
+            self._wall_point[:k] = old[:k]
         self._wall_normal = np.array([w.normal for w in self.walls], float).reshape(nw, 3)
         self._wall_vel = np.array([w.velocity for w in self.walls], float).reshape(nw, 3)
         self._wall_mat = np.array([self.material_id(w.material) for w in self.walls],
@@ -501,8 +514,13 @@ class Simulation:
         if self._pid_checked < self._next_pid:
             self._check_overlaps(self._pid_checked)
             self._pid_checked = self._next_pid
-        self._initial_forces()
+        # prepared before the force callbacks run: a callback may ask for sim.contacts()
         self._prepared = True
+        try:
+            self._initial_forces()
+        except BaseException:
+            self._prepared = False
+            raise
 
     def _remap_history(self) -> None:
         # the set of laws changed (set_contact after a run): keep fields by name
@@ -752,15 +770,18 @@ class Simulation:
     def _advance_steps(self, nsteps: int) -> None:
         mod = self._km.module
         split = bool(self._force_callbacks)
+        base = self.stats.steps
         done = 0
         while done < nsteps:
             k, code = mod.advance(nsteps - done, self._stage, split, *self._args())
             done += k
             if code == 1:
-                self._adapt_skin(self.stats.steps + done)
+                self._adapt_skin(base + done)
                 self._rebuild()
                 self._stage = 1
             elif code == 2:
+                # a force callback sees the clock of the step whose forces it adds
+                self._set_clock(base + done + 1)
                 for fcb in self._force_callbacks:
                     fcb(self)
                 self._gather(True)
@@ -768,8 +789,11 @@ class Simulation:
                 self._stage = 0
             else:
                 self._stage = 0
-        self.stats.steps += nsteps
-        self.stats.time = self._t_base + (self.stats.steps - self._steps_base) * self._dt
+        self._set_clock(base + nsteps)
+
+    def _set_clock(self, steps: int) -> None:
+        self.stats.steps = steps
+        self.stats.time = self._t_base + (steps - self._steps_base) * self._dt
 
     def run(self, steps: int, callbacks=(), progress: bool = False) -> None:
         """Advance ``steps`` velocity-Verlet steps; callbacks run after steps (see module doc)."""
