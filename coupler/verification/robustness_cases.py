@@ -293,7 +293,10 @@ def run_row(row: dict, base: Path, ran: Path, work: Path) -> dict:
     clean, left = _no_leftovers(case)
     then = None
     if row.get("then_restart") and not timed_out:
-        end = repr(float(row.get("restart_end_time", 1.2e-4)))
+        # the signal lands after the first write, but a fast machine may have written more:
+        # the restart runs on for two write intervals past the latest DEM restart file
+        written = [float(p.stem.split("_", 1)[1]) for p in (case / "dem").glob("restart_*.npz")]
+        end = repr(max(written, default=0.0) + float(row.get("restart_extra_time", 8e-5)))
         rc2, out2, wall2, to2 = _run([str(RUN_CASE), str(case), "--no-post", "--restart", "--end-time", end, *args],
                                      ROOT, 120)
         clean2, left2 = _no_leftovers(case)
