@@ -468,6 +468,19 @@ class CoupledRun:
             raise
         return self.fluid
 
+    def steps(self, n_steps: int):
+        """Handshake (if not done), then ``n_steps`` coupling steps, yielding the fluid fields
+        after each; the bridge is closed after the last one and aborted on any error."""
+        try:
+            if self.fluid is None:
+                self.handshake()
+            for _ in range(n_steps):
+                yield self.advance()
+            self.bridge.close()
+        except BaseException:
+            self.bridge._abort()
+            raise
+
     def _loop(self, n_steps: int, write_every: int):
         wall0 = time.perf_counter()
         last = wall0

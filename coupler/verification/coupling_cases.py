@@ -231,16 +231,8 @@ def ergun_fixed_bed(quick: bool = False) -> dict:
                 s = CouplingSettings(formulation=form, drag="gidaspow", void_fraction="analytic",
                                      coupling_interval=interval, dem_dt=dt, frozen=True, progress_every=0,
                                      end_time=(n_steps + 1) * interval * dt)
-                run, br = _coupled(case, sim, s, rho, mu, "file")
-                dps = []
-                try:
-                    run.handshake()
-                    for _ in range(n_steps):
-                        dps.append(run.advance()["dp"])
-                    br.close()
-                except BaseException:
-                    br._abort()
-                    raise
+                run, _ = _coupled(case, sim, s, rho, mu, "file")
+                dps = [fl["dp"] for fl in run.steps(n_steps)]
                 trace[name] = dps
                 eps_meas = float(np.mean(run.fluid_eps))
                 dp = dps[-1] - rho * G * Lz               # less the hydrostatic part of p

@@ -167,15 +167,7 @@ def _run_bed(work: Path, x, width: float, cell_d: int, interp: str, drag: str, p
     br.start()
     per = [width, width, 0.0] if periodic else None
     run = CoupledRun(sim, br, mesh, s, RHO_F, MU, gravity=(0.0, 0.0, -G), periodic=per)
-    dps = []
-    try:
-        run.handshake()
-        for _ in range(n_steps):
-            dps.append(run.advance()["dp"])
-        br.close()
-    except BaseException:
-        br._abort()
-        raise
+    dps = [fl["dp"] for fl in run.steps(n_steps)]
     eps = np.asarray(run.fluid_eps).reshape(nz, nxy, nxy)
     eps_layers = eps.mean(axis=(1, 2))
     dp = dps[-1] - RHO_F * G * HEIGHT * D
