@@ -20,10 +20,10 @@ def _cell_of(p, lo, cs, nc):
 
 
 @njit(cache=True)
-def _overlap(p, ri, x, r, head, nxt, c, nc, deepest):
-    """Largest overlap depth [m] of a sphere (p, ri) with the stored ones (0 if none).
-    deepest=False returns at the first overlap found (for the accept/reject test)."""
-    worst = 0.0
+def _neighbour_cells(c, nc, out):
+    """The linear indices of cell c and its in-range neighbours (at most 27) into out, in a
+    fixed order; returns how many."""
+    m = 0
     for dx in range(-1, 2):
         cx = c[0] + dx
         if cx < 0 or cx >= nc[0]:
@@ -36,18 +36,30 @@ def _overlap(p, ri, x, r, head, nxt, c, nc, deepest):
                 cz = c[2] + dz
                 if cz < 0 or cz >= nc[2]:
                     continue
-                j = head[(cx * nc[1] + cy) * nc[2] + cz]
-                while j >= 0:
-                    d0 = x[j, 0] - p[0]
-                    d1 = x[j, 1] - p[1]
-                    d2 = x[j, 2] - p[2]
-                    s = ri + r[j]
-                    q = d0 * d0 + d1 * d1 + d2 * d2
-                    if q < s * s:
-                        if not deepest:
-                            return s
-                        worst = max(worst, s - math.sqrt(q))
-                    j = nxt[j]
+                out[m] = (cx * nc[1] + cy) * nc[2] + cz
+                m += 1
+    return m
+
+
+@njit(cache=True)
+def _overlap(p, ri, x, r, head, nxt, c, nc, deepest, cells):
+    """Largest overlap depth [m] of a sphere (p, ri) with the stored ones (0 if none).
+    deepest=False returns at the first overlap found (for the accept/reject test); cells: a
+    scratch buffer of 27 int64."""
+    worst = 0.0
+    for q_ in range(_neighbour_cells(c, nc, cells)):
+        j = head[cells[q_]]
+        while j >= 0:
+            d0 = x[j, 0] - p[0]
+            d1 = x[j, 1] - p[1]
+            d2 = x[j, 2] - p[2]
+            s = ri + r[j]
+            q = d0 * d0 + d1 * d1 + d2 * d2
+            if q < s * s:
+                if not deepest:
+                    return s
+                worst = max(worst, s - math.sqrt(q))
+            j = nxt[j]
     return worst
 
 
@@ -71,6 +83,7 @@ def rsa(lo, hi, r, u, cs, nc, max_tries, x, head, nxt, i, tries):
     n = r.shape[0]
     k = 0
     p = np.empty(3)
+    cells = np.empty(27, np.int64)
     while i < n:
         if tries >= max_tries:
             return i, tries, k, 2
@@ -81,7 +94,7 @@ def rsa(lo, hi, r, u, cs, nc, max_tries, x, head, nxt, i, tries):
         k += 1
         tries += 1
         c = _cell_of(p, lo, cs, nc)
-        if _overlap(p, r[i], x, r, head, nxt, c, nc, False) == 0.0:
+        if _overlap(p, r[i], x, r, head, nxt, c, nc, False, cells) == 0.0:
             _store(i, p, x, lo, cs, nc, head, nxt)
             i += 1
             tries = 0
@@ -94,6 +107,7 @@ def place_least_overlap(lo, hi, r, u, cs, nc, tries, x, head, nxt, i0):
     n = r.shape[0]
     p = np.empty(3)
     best = np.empty(3)
+    cells = np.empty(27, np.int64)
     k = 0
     for i in range(i0, n):
         depth = np.inf
@@ -101,7 +115,7 @@ def place_least_overlap(lo, hi, r, u, cs, nc, tries, x, head, nxt, i0):
             for a in range(3):
                 p[a] = lo[a] + r[i] + u[k, a] * (hi[a] - lo[a] - 2.0 * r[i])
             k += 1
-            dd = _overlap(p, r[i], x, r, head, nxt, _cell_of(p, lo, cs, nc), nc, True)
+            dd = _overlap(p, r[i], x, r, head, nxt, _cell_of(p, lo, cs, nc), nc, True, cells)
             if dd < depth:
                 depth = dd
                 best[:] = p
@@ -117,6 +131,7 @@ def relax(lo, hi, r, x, cs, nc, max_sweeps, margin):
     ncell = nc[0] * nc[1] * nc[2]
     head = np.empty(ncell, np.int64)
     nxt = np.empty(n, np.int64)
+    cells = np.empty(27, np.int64)
     found = 0
     for sweep in range(max_sweeps):
         head[:] = -1
@@ -125,44 +140,33 @@ def relax(lo, hi, r, x, cs, nc, max_sweeps, margin):
         found = 0
         for i in range(n):
             c = _cell_of(x[i], lo, cs, nc)
-            for dx in range(-1, 2):
-                cx = c[0] + dx
-                if cx < 0 or cx >= nc[0]:
-                    continue
-                for dy in range(-1, 2):
-                    cy = c[1] + dy
-                    if cy < 0 or cy >= nc[1]:
-                        continue
-                    for dz in range(-1, 2):
-                        cz = c[2] + dz
-                        if cz < 0 or cz >= nc[2]:
-                            continue
-                        j = head[(cx * nc[1] + cy) * nc[2] + cz]
-                        while j >= 0:
-                            if j > i:
-                                d0 = x[i, 0] - x[j, 0]
-                                d1 = x[i, 1] - x[j, 1]
-                                d2 = x[i, 2] - x[j, 2]
-                                s = r[i] + r[j]
-                                q = d0 * d0 + d1 * d1 + d2 * d2
-                                if q < s * s:
-                                    found += 1
-                                    dist = math.sqrt(q)
-                                    if dist > 0.0:
-                                        e0, e1, e2 = d0 / dist, d1 / dist, d2 / dist
-                                    else:  # coincident centres: a fixed direction keeps it reproducible
-                                        e0, e1, e2 = 1.0, 0.0, 0.0
-                                    h = 0.5 * (s * (1.0 + margin) - dist)
-                                    x[i, 0] += h * e0
-                                    x[i, 1] += h * e1
-                                    x[i, 2] += h * e2
-                                    x[j, 0] -= h * e0
-                                    x[j, 1] -= h * e1
-                                    x[j, 2] -= h * e2
-                                    for a in range(3):
-                                        for m in (i, j):
-                                            x[m, a] = min(max(x[m, a], lo[a] + r[m]), hi[a] - r[m])
-                            j = nxt[j]
+            for q_ in range(_neighbour_cells(c, nc, cells)):
+                j = head[cells[q_]]
+                while j >= 0:
+                    if j > i:
+                        d0 = x[i, 0] - x[j, 0]
+                        d1 = x[i, 1] - x[j, 1]
+                        d2 = x[i, 2] - x[j, 2]
+                        s = r[i] + r[j]
+                        q = d0 * d0 + d1 * d1 + d2 * d2
+                        if q < s * s:
+                            found += 1
+                            dist = math.sqrt(q)
+                            if dist > 0.0:
+                                e0, e1, e2 = d0 / dist, d1 / dist, d2 / dist
+                            else:  # coincident centres: a fixed direction keeps it reproducible
+                                e0, e1, e2 = 1.0, 0.0, 0.0
+                            h = 0.5 * (s * (1.0 + margin) - dist)
+                            x[i, 0] += h * e0
+                            x[i, 1] += h * e1
+                            x[i, 2] += h * e2
+                            x[j, 0] -= h * e0
+                            x[j, 1] -= h * e1
+                            x[j, 2] -= h * e2
+                            for a in range(3):
+                                for m in (i, j):
+                                    x[m, a] = min(max(x[m, a], lo[a] + r[m]), hi[a] - r[m])
+                    j = nxt[j]
         if found == 0:
             return sweep + 1, 0
     return max_sweeps, found
