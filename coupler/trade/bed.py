@@ -15,6 +15,10 @@ modulus the bed is packed at / 70 GPa; None: packed at E_run), steps_per_contact
 coupling_interval, cell_dp (cells of 2, 4 or 8 d), void_fraction, drag, seed (the random
 fill's). Cost: wall, CPU seconds of the run and its solver, DEM steps, the fluid step and
 tau_p over it.
+
+``warmup``: a run of the shipped setting on a tiny bed (``WARMUP``), done by the sweep before
+its first run, so that the numba compile (about 25 s on a cold cache) is not billed to
+whichever setting happens to run first.
 """
 from __future__ import annotations
 
@@ -103,6 +107,37 @@ def _packed_overlap(path: Path, d: float) -> float:
     c = sim.contacts()
     ov = c["overlap"][c["j"] >= 0]
     return float(np.mean(ov)) / d if ov.size else math.nan
+
+
+#: the warm-up's bed: the shipped setting's code paths (fill, settle, quench, carry-over to
+#: E_run, coupled steps on both sides of U_mf) for about a millisecond each; as many particles
+#: as the engine's smallest scene with the parallel kernels (dem.integrator.SMALL_SCENE; a
+#: smaller one compiles their serial twins, which the runs never use)
+WARMUP = {"n_particles": None,
+          "packing": {"settle_time": 0.002, "quench_time": 0.0005, "quench_interval": 0.00025,
+                      "resettle_time": 0.0005},
+          "protocol": {"factors_up": [0.3, 0.6, 2.0, 4.0], "factors_down": [], "hold_fixed": 0.0005,
+                       "hold_fluid": 0.0005, "ramp": 0.0003, "sample_interval": 0.0005},
+          "output": {"vtk_interval": 0.001}}
+
+
+def warmup(out_dir) -> None:
+    """Compile the kernels of a run (numba caches them on disk when it can) with a tiny bed in
+    out_dir (replaced); its numbers are not used."""
+    import warnings
+
+    from coupler.cases.fluidised_bed.run import run_bed
+    from coupler.cases.fluidised_bed.settings import load_settings
+
+    from dem.integrator import SMALL_SCENE
+
+    over = overrides({})
+    over = {**over, **WARMUP, "packing": {**over["packing"], **WARMUP["packing"]},
+            "n_particles": int(SMALL_SCENE)}
+    with warnings.catch_warnings():
+        # the tiny fill is quenched before it has fallen: its packing means nothing
+        warnings.simplefilter("ignore")
+        run_bed(load_settings("quick", overrides=over), out_dir, render=False, analyse=False, log=lambda *a: None)
 
 
 def run(setting: dict, out_dir) -> dict:

@@ -53,6 +53,7 @@ class TradeCase:
     aliases: tuple = field(default_factory=tuple)
     late_keys: tuple = ()      # settings added after runs were kept: left out of a run's key at their default
     default_figures: tuple | None = None   # the figures a run's error is taken over unless an axis names its own
+    warmup: Callable | None = None     # warmup(out_dir): run by the sweep before its first run (compiles the kernels)
 
 
 def _v(label, expensive=False, **setting):
@@ -89,6 +90,9 @@ CONTACT = TradeCase(
 
 _SHIP_E = bed.DEFAULTS["E_factor"]
 
+# --quick (CI-sized: 6 runs, a few minutes on 2 cores): on each error axis the shipped value and
+# its cheaper neighbour (the shipped run, shared, is then the axis's quick reference), so every
+# quick value costs at most the shipped run; the studies and the seeds are left out
 BED = TradeCase(
     name="fluidised-bed",
     doc=bed.__doc__.splitlines()[0],
@@ -98,7 +102,7 @@ BED = TradeCase(
         "E": Axis("E", "E_run = 70 GPa / 10^k (packed and run at it), dt = t_Hertz(E_run, 0.1 m/s)/20",
                   (_v("E=7e4", E_factor=1e-6), _v("E=1e5", E_factor=_SHIP_E), _v("E=7e5", E_factor=1e-5),
                    _v("E=7e6", expensive=True, E_factor=1e-4), _v("E=7e7", expensive=True, E_factor=1e-3)),
-                  quick=("E=1e5", "E=7e5"), reference="most-accurate", most_accurate="E=7e7"),
+                  quick=("E=7e4", "E=1e5"), reference="most-accurate", most_accurate="E=7e7"),
         # is the stiffness error a packing error? the bed packed stiff and run soft, against
         # packed and run stiff (the E axis's most accurate run, the same cached record)
         "E_pack": Axis("E_pack", "packed at E_pack = 70 GPa / 10^k (its own settling step), run at the shipped "
@@ -110,13 +114,13 @@ BED = TradeCase(
         "dt": Axis("dt", "DEM step = t_Hertz(E_run, 0.1 m/s) / N",
                    (_v("N=10", steps_per_contact=10.0), _v("N=20", steps_per_contact=20.0),
                     _v("N=40", steps_per_contact=40.0), _v("N=80", expensive=True, steps_per_contact=80.0)),
-                   quick=("N=20", "N=40"), reference="most-accurate", most_accurate="N=80"),
+                   quick=("N=10", "N=20"), reference="most-accurate", most_accurate="N=80"),
         "coupling": Axis("coupling", "DEM steps per fluid step (the fluid step = that x the DEM step); "
                          "tau_p / fluid step reported (the drag is implicit: tau_p bounds accuracy, not stability)",
                          (_v("n=500", coupling_interval=500), _v("n=200", coupling_interval=200),
                           _v("n=50", coupling_interval=50), _v("n=10", coupling_interval=10),
                           _v("n=1", expensive=True, coupling_interval=1)),
-                         quick=("n=50", "n=10"), reference="most-accurate", most_accurate="n=1"),
+                         quick=("n=200", "n=50"), reference="most-accurate", most_accurate="n=1"),
         "cells": Axis("cells", "cell size in particle diameters and void-fraction model; error against the "
                       "analytic bed (Di Felice at the run's void fraction, weight/area)",
                       (_v("8d divided", cell_dp=8), _v("4d divided", cell_dp=4), _v("2d divided", cell_dp=2),
@@ -136,6 +140,7 @@ BED = TradeCase(
                      quick=("di-felice", "gidaspow"), kind="spread", reference="none"),
     },
     run=bed.run,
+    warmup=bed.warmup,
     cost_model="cpu",
     shipped_note="E_run = 0.1 MPa, dt = t_Hertz/20, 50 DEM steps per fluid step, 4 d cells, divided, Di Felice",
     aliases=("bed", "fluidisedBed", "fluidised_bed"),

@@ -3,8 +3,11 @@
 
 File layout: ``{"cases": {case: {"measured", "quick", "shipped", "cost_model", "figures",
 "axes": {axis: {"kind", "reference", "shipped", "rule", "values": [{"label", "setting",
-"status", "error", "errors", "cost", "cost_ratio", "wall_s", ...}]}}}}}``. A sweep merges
-value by value (a quick sweep does not erase the values a full one measured).
+"status", "quick", "error", "errors", "cost", "cost_ratio", "wall_s", ...}]}}}}}``. A sweep merges
+value by value: a measured value replaces the one before, except that a value a quick sweep
+measured (``"quick": true``: its error is against the most accurate quick value) never
+replaces one a full sweep measured; a quick sweep does not erase or overwrite what a full one
+measured, and a later full sweep replaces its values.
 
 Advice for an error budget B over the figures F (all of the case's by default): the error
 axes share the budget equally (errors of axes assumed to add: each axis gets B / n); on each
@@ -35,13 +38,20 @@ def merge(path, case, meta: dict, summary: dict) -> Path:
     path = Path(path)
     data = json.loads(path.read_text()) if path.is_file() else {"_doc": __doc__.splitlines()[0], "cases": {}}
     entry = data["cases"].setdefault(case.name, {"axes": {}})
-    entry.update({k: v for k, v in meta.items() if k != "quick"})
+    quick = bool(meta.get("quick"))
+    if not (quick and any(_full(v) for ax in entry["axes"].values() for v in ax.get("values", []))):
+        entry.update({k: v for k, v in meta.items() if k != "quick"})
     for name, ax in summary.items():
         old = entry["axes"].get(name, {})
         by_label = {v["label"]: v for v in old.get("values", [])}
         for v in ax["values"]:
-            if v["status"] == "done" or v["label"] not in by_label or by_label[v["label"]]["status"] != "done":
+            prev = by_label.get(v["label"])
+            if prev is None or prev["status"] != "done" or (v["status"] == "done" and not (v.get("quick") and _full(prev))):
                 by_label[v["label"]] = v
+        # the axis's own entries (shipped, reference_run) stay those of the full sweep
+        head = {k: ax[k] for k in ax if k != "values"}
+        if quick and any(_full(v) for v in old.get("values", [])):
+            head = {k: v for k, v in old.items() if k not in ("values", "rule")}
         order = [v.label for v in case.axes[name].values]
         vals = [by_label[k] for k in order if k in by_label]
         # cost ratios against the shipped value of the merged set
@@ -51,14 +61,18 @@ def merge(path, case, meta: dict, summary: dict) -> Path:
                 v["cost_ratio"] = v["cost"] / ship["cost"] if v.get("cost") else None
         from .sweep import rule_text
 
-        entry["axes"][name] = {**{k: ax[k] for k in ax if k != "values"}, "values": vals,
-                               "rule": rule_text(case.axes[name], vals)}
+        entry["axes"][name] = {**head, "values": vals, "rule": rule_text(case.axes[name], vals)}
     tmp = path.with_suffix(".tmp")
     from .sweep import clean
 
     tmp.write_text(json.dumps(clean(data), indent=1) + "\n")
     tmp.replace(path)
     return path
+
+
+def _full(v: dict) -> bool:
+    """A value a full sweep measured (values written before the quick mark count as full)."""
+    return v.get("status") == "done" and not v.get("quick", False)
 
 
 def _err(v: dict, figures) -> float:

@@ -67,6 +67,8 @@ def _axes(case, names, quick: bool) -> list:
     for name in names or list(case.axes):
         ax = case.axes[name]
         vals = [v for v in ax.values if not quick or v.label in ax.quick]
+        if quick and not vals and not names:
+            continue        # an axis with no quick values (a study, the seeds) is left out of --quick
         out.append((ax, vals))
     return out
 
@@ -211,8 +213,11 @@ def add_cost(case, rows: list) -> None:
                 r["cost"] = r["wall_per_sim_s"]
 
 
-def summary(case, axes_rows: dict) -> dict:
-    """Per axis: the values (error, cost, ratio to the shipped value's cost) and the rule."""
+def summary(case, axes_rows: dict, quick: bool = False) -> dict:
+    """Per axis: the values (error, cost, ratio to the shipped value's cost) and the rule.
+    quick: each value is marked as measured by a --quick sweep (its error is against the most
+    accurate quick value, not the axis's most accurate one), which the rules file never lets
+    replace a full sweep's value."""
     out = {}
     for name, rows in axes_rows.items():
         ax = case.axes[name]
@@ -221,14 +226,16 @@ def summary(case, axes_rows: dict) -> dict:
         vals = []
         for r in rows:
             vals.append({"label": r["label"], "setting": json.loads(r["setting"]), "status": r["status"],
+                         "quick": bool(quick),
                          "error": r.get("error"), "deviation": r.get("deviation"),
                          "errors": {k[4:]: r[k] for k in r if k.startswith("err_")},
                          "figures": {k: r.get(k) for k in case.figures if k in r},
                          "cost": r.get("cost"), "wall_s": r.get("wall_s"),
                          "cost_ratio": (r["cost"] / base) if base and r.get("cost") else None,
                          "tau_p_over_fluid_dt": r.get("tau_p_over_fluid_dt")})
+        ref = next((r["label"] for r in rows if r.get("is_reference")), None)
         out[name] = {"kind": ax.kind, "advised": ax.advised, "reference": ax.reference,
-                     "most_accurate": ax.most_accurate,
+                     "most_accurate": ax.most_accurate, "reference_run": ref,
                      "doc": ax.doc, "shipped": ship["label"] if ship else None, "values": vals,
                      "rule": rule_text(ax, vals)}
     return out
@@ -282,18 +289,26 @@ def sweep(case_name: str, axes=None, quick: bool = False, out=None, collect: boo
     t0 = time.perf_counter()
     chosen = _axes(case, axes, quick)
     axes_rows, executed = {}, set()
+    warmup_s = None
     for ax, vals in chosen:
         recs = {}
         for v in vals:
             run_it = not collect and (all_values or not v.expensive)
             before = (out / "runs" / f"{setting_key(case, v.setting)}.json").is_file()
+            if run_it and not before and case.warmup is not None and warmup_s is None:
+                # compile first, so that the first run's cost is its own (a cold numba cache
+                # would otherwise bill its compile to whichever setting runs first)
+                log(f"[trade] {case.name}: warm-up (compiling the kernels)")
+                t_w = time.perf_counter()
+                case.warmup(out / "warmup")
+                warmup_s = time.perf_counter() - t_w
             recs[v.label] = run_one(case, v.setting, out, execute=run_it, log=log)
             if not before and recs[v.label]["status"] != "pending":
                 executed.add(recs[v.label]["key"])
         axes_rows[ax.name] = axis_rows(case, ax, vals, recs)
     all_rows = [r for rows in axes_rows.values() for r in rows]
     add_cost(case, all_rows)
-    summ = summary(case, axes_rows)
+    summ = summary(case, axes_rows, quick)
     write_csv(out / "trade.csv", all_rows)
     pngs = {}
     if plots:
@@ -310,7 +325,7 @@ def sweep(case_name: str, axes=None, quick: bool = False, out=None, collect: boo
     return {"case": case.name, "out_dir": str(out), "csv": str(out / "trade.csv"), "rows": len(all_rows),
             "done": n_done, "pending": sum(r["status"] == "pending" for r in all_rows),
             "failed": sum(r["status"] == "failed" for r in all_rows), "runs_executed": len(executed),
-            "plots": {k: str(v) for k, v in pngs.items()}, "rules": rules_path,
+            "plots": {k: str(v) for k, v in pngs.items()}, "rules": rules_path, "warmup_s": warmup_s,
             "axes": {a: {"rule": s["rule"], "values": [{k: v[k] for k in ("label", "status", "error", "deviation", "cost")}
                                                       for v in s["values"]]} for a, s in summ.items()},
             "wall_s": time.perf_counter() - t0}
