@@ -128,6 +128,7 @@ def projected_protocol_s(protocol: dict, cost_fixed: float, cost_fluid: float) -
 
 
 def fluidised_bed_cost(quick: bool = False, log=print) -> dict:
+    """Full-scale bed: wall s per simulated s (fixed, bubbling), both bridges; projected protocol."""
     from coupler.cases.fluidised_bed.run import run_bed
 
     variant = "quick" if quick else "full"
