@@ -147,3 +147,11 @@ def test_quick_sweep_keeps_the_full_rules(fake_bed, tmp_path, capsys):
     assert dt["reference_run"] == "N=40"
     assert done["N=20"]["error"] == pytest.approx(abs((1 + _offset({"steps_per_contact": 20.0}))
                                                       / (1 + _offset({"steps_per_contact": 40.0})) - 1), rel=1e-9)
+    # with --all the reference is the value the axis names (N=80), not the finest run (N=100)
+    sweep("fluidised-bed", axes=["dt"], out=tmp_path / "full", rules=fresh, plots=False, log=lambda *a: None,
+          all_values=True)
+    dt = json.loads(fresh.read_text())["cases"]["fluidised-bed"]["axes"]["dt"]
+    assert BED.axes["dt"].most_accurate == dt["reference_run"] == "N=80" != BED.axes["dt"].values[-1].label
+    errs = {v["label"]: v["error"] for v in dt["values"]}
+    assert errs["N=80"] == 0.0 and errs["N=100"] == pytest.approx(abs((1 + _offset({"steps_per_contact": 100.0}))
+                                                                      / (1 + _offset({"steps_per_contact": 80.0})) - 1))

@@ -113,7 +113,10 @@ BED = TradeCase(
                        quick=(), reference="most-accurate", most_accurate="pack+run 7e7", advised=False),
         "dt": Axis("dt", "DEM step = t_Hertz(E_run, 0.1 m/s) / N",
                    (_v("N=10", steps_per_contact=10.0), _v("N=20", steps_per_contact=20.0),
-                    _v("N=40", steps_per_contact=40.0), _v("N=80", expensive=True, steps_per_contact=80.0)),
+                    _v("N=40", steps_per_contact=40.0), _v("N=80", expensive=True, steps_per_contact=80.0),
+                    _v("N=100", expensive=True, steps_per_contact=100.0)),
+                   # N = 100 differs from N = 80 by the seeds' spread (docs/trade-offs.md): the
+                   # reference stays N = 80, N = 100 is reported against it
                    quick=("N=10", "N=20"), reference="most-accurate", most_accurate="N=80"),
         "coupling": Axis("coupling", "DEM steps per fluid step (the fluid step = that x the DEM step); "
                          "tau_p / fluid step reported (the drag is implicit: tau_p bounds accuracy, not stability)",

@@ -10,7 +10,8 @@ measured values into the rules file the advisor reads (coupler/trade/rules.json)
 one JSON object as its last line.
 
 Error of a figure f: |f / f_ref - 1|, f_ref the analytic value (axes with reference
-"analytic") or the figure of the axis's most accurate run; a run's error is the largest over
+"analytic") or the figure of the axis's most accurate run (the value it names, or where that
+is not run the most accurate one run); a run's error is the largest over
 the figures with a reference. Cost: the case's wall per simulated second [s/s] (coupled bed),
 the CPU seconds of one whole run (coupled bed: packing, coupled protocol and solver; less
 sensitive than the wall to the other jobs of a shared machine), or for the single-particle
@@ -154,10 +155,13 @@ def axis_rows(case, ax, vals, recs: dict) -> list:
     shared = case.analytic() if case.analytic else {}
     ref_rec = None
     if ax.reference == "most-accurate":
-        # the axis's most accurate value; of a partial sweep (--quick), the most accurate one run
-        # (values are listed from the least to the most accurate)
-        ref_rec = next((recs[v.label] for v in reversed(ax.values)
-                        if v.label in recs and recs[v.label].get("status") == "done"), None)
+        # the value the axis names most accurate; where it is not run (--quick, or a sweep
+        # without --all), the most accurate one run (values are listed from the least to the most
+        # accurate). A value past the named one (the bed's N = 100) is a row, not the reference
+        named = recs.get(ax.most_accurate)
+        ref_rec = named if named is not None and named.get("status") == "done" else next(
+            (recs[v.label] for v in reversed(ax.values) if v.label in recs and recs[v.label].get("status") == "done"),
+            None)
     rows = []
     for v in vals:
         rec = recs[v.label]
