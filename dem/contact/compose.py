@@ -436,6 +436,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
+from dem.kernels.cube_root import cube_root
 from dem.kernels.integrate import _kick_velocity, gather_kick, kick_drift
 from dem.kernels.layout import BUF_FX, BUF_FY, BUF_FZ, BUF_NFX, BUF_NFY, BUF_NFZ, BUF_S, BUF_TC
 from dem.kernels.neighbours import min_image
@@ -519,7 +520,7 @@ def build(models: list[Model]) -> KernelModule:
     h = hashlib.sha256()
     h.update(TEMPLATE_VERSION.encode())
     h.update(Path(__file__).read_bytes())
-    for imported in ("integrate.py", "neighbours.py", "layout.py"):  # numba's cache does not follow imports
+    for imported in ("integrate.py", "neighbours.py", "layout.py", "cube_root.py"):  # numba's cache does not follow imports
         h.update((Path(__file__).resolve().parents[1] / "kernels" / imported).read_bytes())
     for law in used:
         h.update(inspect.getsource(sys.modules[law.kernel.__module__]).encode())

@@ -42,8 +42,6 @@ History: spring load vector (3), T*, T**, s (k + 1), N and a of the previous ste
 """
 import math
 
-import numpy as np
-
 from dem.contact.registry import ContactLaw, register
 
 
@@ -131,9 +129,9 @@ def mindlin_deresiewicz_tangential(dsx, dsy, dsz, nx, ny, nz, fn, fn_el, a, Rs, 
         elif th3 >= 1.0:
             th = 1.0
         else:
-            # a true cube root: cheaper than pow and correctly rounded more often (numba
-            # compiles no math.cbrt)
-            th = np.cbrt(th3)
+            # the engine's inlined cube root (dem/kernels/cube_root.py): cheaper than pow
+            # or the C library's cbrt, and better rounded than that cbrt
+            th = cube_root(th3)
     kt = kt0 * th
     # a fully mobilised load (theta = 0) turns with the slip: the sideways part of the
     # increment takes the elastic stiffness and the Coulomb limit returns |S| to mu N
