@@ -1,7 +1,9 @@
 """Linked cells, pair search, history transfer and the per-particle incidence lists.
 
-Only the pair search runs in parallel: the rest is O(pairs) work done at rebuilds only, and
-each parallel kernel costs seconds of cold compile time."""
+The pair search, the history transfer and the sort of the incidence rows run in parallel (each
+item writes only its own rows, so threads do not change the result); the counting passes and
+the row permutation stay serial (the permutation is compiled for each of the state's array
+types, and in parallel form that cost 9 s more of cold compile for 7 % of a rebuild)."""
 import math
 
 import numpy as np
@@ -195,15 +197,16 @@ def _carry_row(hist, tc, k, old_hist, old_tc, src):
         tc[k] = math.inf
 
 
-@njit(cache=True)
+@njit(parallel=True, cache=True)
 def transfer_pairs(old_ptr, old_idx, old_p1, old_p2, old_pid, old_row, old_hist, old_tc,
                    pid, p1, p2, hist, tc):
     """Copy each new pair's history row and t_c record from the old list; zero if new.
 
     The old pair is found through the old incidence row of particle 1 (rows are sorted by the
     partner's persistent id, so a binary search). old_row maps a persistent id to its row in
-    the old order (-1: not present); old_pid is the pid of each old row."""
-    for k in range(p1.shape[0]):
+    the old order (-1: not present); old_pid is the pid of each old row. Each pair writes only
+    its own rows: threads do not change the result."""
+    for k in prange(p1.shape[0]):
         a = pid[p1[k]]
         b = pid[p2[k]]
         src = -1
@@ -264,9 +267,10 @@ def incidence(n, p1, p2, pid):
     return ptr, idx
 
 
-@njit(cache=True)
+@njit(parallel=True, cache=True)
 def _sort_rows(ptr, idx, p1, p2, pid):
-    for i in range(ptr.shape[0] - 1):
+    """Insertion sort of each particle's row by partner pid (rows are independent)."""
+    for i in prange(ptr.shape[0] - 1):
         for q in range(ptr[i] + 1, ptr[i + 1]):
             e = idx[q]
             ke = pid[p2[e]] if e >= 0 else pid[p1[-1 - e]]
