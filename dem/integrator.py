@@ -54,10 +54,10 @@ class VelocityVerlet:
                              st.material, st.liquid),
                 kargs.Loads(st.implicit_beta, st.implicit_u, sim._has_implicit, st.implicit_impulse,
                             st.external_force, sim.gravity),
-                kargs.Motion(sim.integrator.dt, st.x_build, sim.periodic_lo, sim.periodic, sim._disp2,
+                kargs.Motion(sim.integrator.dt, st.x_build, sim.periodic_lo, sim.periodic, sim._disp,
                              0.5 * sim.skin, sim._wall_travel, sim._wall_speed),
                 kargs.Laws(cc.matpair, cc.pair_params, cc.pair_model),
-                kargs.Pairs(nb.p1, nb.p2, nb.hist, nb.out, nb.live, nb.ptr, nb.idx),
+                kargs.Pairs(nb.p1, nb.p2, nb.hist, nb.out, nb.live, nb.slack, nb.ptr, nb.idx),
                 kargs.Walls(nb.wp, nb.ww, sim._wall_point, sim._wall_normal, sim._wall_vel, sim._wall_mat,
                             nb.whist, nb.wout, nb.wlive, nb.wptr))
 
@@ -82,7 +82,7 @@ class VelocityVerlet:
         pair_forces, wall_forces = self._loop(sim, "pair_forces"), self._loop(sim, "wall_forces")
         pair_forces(st.x, st.v, st.omega, st.radius, st.mass, st.material, nb.p1, nb.p2,
                     cc.matpair, cc.pair_params, cc.pair_model, nb.hist, nb.out, nb.live,
-                    sim.periodic, 0.0)
+                    nb.slack, sim._disp, sim.periodic, 0.0)
         wall_forces(st.x, st.v, st.omega, st.radius, st.mass, st.material, nb.wp, nb.ww,
                     sim._wall_point, sim._wall_normal, sim._wall_vel, sim._wall_mat,
                     cc.matpair, cc.pair_params, cc.pair_model, nb.whist, nb.wout, nb.wlive,

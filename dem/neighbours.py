@@ -29,6 +29,9 @@ class NeighbourLists:
         self.p1, self.p2 = e32, e32.copy()
         self.hist, self.out = np.zeros((0, width)), np.zeros((0, 8))
         self.live = np.zeros(0, np.uint8)
+        # per pair: the gap beyond its reach at the rebuild, less a margin [m] (set_slack; -inf:
+        # not known, e.g. lists read from a restart; see pair_forces in the generated kernels)
+        self.slack = np.zeros(0)
         self.ptr, self.idx = np.zeros(1, np.int64), np.empty(0, np.int32)
         self.wp, self.ww = e32.copy(), e32.copy()
         self.whist, self.wout = np.zeros((0, width)), np.zeros((0, 8))
@@ -52,6 +55,7 @@ class NeighbourLists:
         for k, rows in (("live", "out"), ("wlive", "wout")):
             if k not in arrays:
                 setattr(nb, k, np.ones(getattr(nb, rows).shape[0], np.uint8))
+        nb.slack = np.full(nb.p1.shape[0], -np.inf)
         nb.hist_names = tuple(hist_names)
         return nb
 
@@ -87,6 +91,13 @@ class NeighbourLists:
             if buf.shape[0]:
                 t = min(t, float(buf[:, BUF_TC].min()))
         return t
+
+    def set_slack(self, x, radius, material, periodic, matpair, reach) -> None:
+        """Each pair's slack at the positions x of the rebuild just done (knb.pair_slack);
+        reach (rows,) [m] per parameter row."""
+        self.slack = np.empty(self.p1.shape[0])
+        knb.pair_slack(x, radius, material, self.p1, self.p2, periodic, matpair,
+                       np.ascontiguousarray(reach, dtype=np.float64), self.slack)
 
     # ------------------------------------------------------------------ rebuild
     def rebuild(self, st, next_pid: int, cut_extra: float, periodic, periodic_lo, wall_point,

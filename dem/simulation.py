@@ -544,8 +544,11 @@ class Simulation:
                                 self.periodic, self.periodic_lo, self._wall_point,
                                 self._wall_normal, km.width, tuple(km.history_names))
         st.x_build[...] = st.x
+        # zero, not empty: the force loop reads it (with the slack) before the next drift
+        self._disp = np.zeros(st.n)
+        self.neighbours.set_slack(st.x, st.radius, st.material, self.periodic, self._cc.matpair,
+                                  self._cc.pair_params[:, km.pindex("reach")])
         self._wall_travel = np.zeros(1)
-        self._disp2 = np.empty(st.n)
         self.stats.rebuilds += 1
 
     def _note_overlaps(self) -> None:

@@ -143,7 +143,7 @@ class EnergyBudget:
         out = np.zeros_like(nb.out)
         mod.pair_forces(st.x, z, z, st.radius, st.mass, st.material, nb.p1, nb.p2, cc.matpair,
                         cc.pair_params, cc.pair_model, nb.hist.copy(), out, nb.live.copy(),
-                        sim.periodic, 0.0)
+                        nb.slack, sim._disp, sim.periodic, 0.0)
         wout = np.zeros_like(nb.wout)
         mod.wall_forces(st.x, z, z, st.radius, st.mass, st.material, nb.wp, nb.ww,
                         sim._wall_point, sim._wall_normal, np.zeros_like(sim._wall_vel),

@@ -274,12 +274,20 @@ def _store(out, k, fn, ftx, fty, ftz, nx, ny, nz, s, tc):
 
 @njit(parallel=True, cache=True, error_model="numpy")
 def pair_forces(x, v, omega, radius, mass, material, p1, p2, matpair, pair_params, pair_model,
-                hist, out, live, per, dt):
+                hist, out, live, slack, disp, per, dt):
     """Per-pair force buffers out[k] = (F on 1 (3), n x F_t (3), lever-arm factor s (arm_i =
-    s r_i), shortest t_c estimate seen); live[k] = 0 while the pair is out of reach."""
+    s r_i), shortest t_c estimate seen); live[k] = 0 while the pair is out of reach.
+
+    slack[k] [m]: the pair's gap beyond its reach at the last rebuild, less a margin (-inf: not
+    known); disp (n,) [m]: each particle's displacement since then. A released pair
+    (live 0) whose two displacements have not used up its slack is still out of reach, which is
+    all the full test below would find: it is skipped without reading either particle (the
+    margin, 1e-9 of the contact distance, is far above the rounding of that test)."""
     for k in prange(p1.shape[0]):
         i = p1[k]
         j = p2[k]
+        if live[k] == 0 and disp[i] + disp[j] < slack[k]:
+            continue
         dx, dy, dz = min_image(x[i, 0] - x[j, 0], x[i, 1] - x[j, 1], x[i, 2] - x[j, 2], per)
         r1 = radius[i]
         r2 = radius[j]
@@ -368,25 +376,27 @@ def advance(nsteps, stage, split, bodies, loads, motion, laws, pairs, walls):
     to the caller (split, for force callbacks)."""
     x, v, omega, force, torque, radius, mass, inertia, material, liquid = bodies
     beta, u, has_implicit, imp, ext, gravity = loads
-    dt, x_build, lo, per, disp2, limit, wall_travel, wall_speed = motion
+    dt, x_build, lo, per, disp, limit, wall_travel, wall_speed = motion
     matpair, pair_params, pair_model = laws
-    p1, p2, hist, out, live, ptr, idx = pairs
+    p1, p2, hist, out, live, slack, ptr, idx = pairs
     wp, ww, wall_point, wall_normal, wall_vel, wall_mat, whist, wout, wlive, wptr = walls
     h = 0.5 * dt
     done = 0
     while done < nsteps:
         if stage == 0:
-            d2 = kick_drift(x, v, omega, force, torque, mass, inertia, beta, u, has_implicit, imp, h, dt,
-                            x_build, lo, per, disp2)
+            dmax = kick_drift(x, v, omega, force, torque, mass, inertia, beta, u, has_implicit, imp, h,
+                              dt, x_build, lo, per, disp)
             for w in range(wall_point.shape[0]):
                 for a in range(3):
                     wall_point[w, a] += dt * wall_vel[w, a]
             wall_travel[0] += dt * wall_speed
-            if math.sqrt(d2) + wall_travel[0] > limit:
+            # the largest displacement: sqrt is monotone and correctly rounded, so this is
+            # sqrt of the largest squared one, bit for bit
+            if dmax + wall_travel[0] > limit:
                 return done, 1
         stage = 0
 {step_pass}        pair_forces(x, v, omega, radius, mass, material, p1, p2, matpair, pair_params,
-                    pair_model, hist, out, live, per, dt)
+                    pair_model, hist, out, live, slack, disp, per, dt)
         wall_forces(x, v, omega, radius, mass, material, wp, ww, wall_point, wall_normal,
                     wall_vel, wall_mat, matpair, pair_params, pair_model, whist, wout, wlive, dt)
         if split:

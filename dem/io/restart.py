@@ -79,7 +79,7 @@ def load_restart(path):
             {k: z[f"nb_{k}"] for k in ARRAYS if f"nb_{k}" in z.files}, sim._cc.km.history_names)
         sim._wall_point = np.ascontiguousarray(z["wall_point"])
         sim._wall_travel = np.ascontiguousarray(z["wall_travel"])
-        sim._disp2 = np.empty(st.n)
+        sim._disp = np.zeros(st.n)
         # restarts written before these were kept: the skin asked for, a build at the start
         if meta.get("skin") is not None:
             sim.skin = meta["skin"]

@@ -42,7 +42,7 @@ class Motion(NamedTuple):
     x_build: np.ndarray     # (n, 3) positions at the last rebuild [m]
     lo: np.ndarray          # (3,) periodic box origin [m]
     per: np.ndarray         # (3,) periodic lengths [m] (0: not periodic)
-    disp2: np.ndarray       # (n,) squared displacement since the rebuild [m^2]
+    disp: np.ndarray        # (n,) displacement since the rebuild [m]
     limit: float            # half the skin [m]
     wall_travel: np.ndarray  # (1,) walls' travel since the rebuild [m]
     wall_speed: float       # fastest wall [m/s]
@@ -62,6 +62,7 @@ class Pairs(NamedTuple):
     hist: np.ndarray
     out: np.ndarray
     live: np.ndarray
+    slack: np.ndarray    # (pairs,) gap beyond reach at the rebuild, less a margin [m]
     ptr: np.ndarray
     idx: np.ndarray
 

@@ -30,9 +30,9 @@ def _kick_velocity(v, i, force, beta, u, has_implicit, imp, h, m):
 
 @njit(parallel=True, cache=True)
 def kick_drift(x, v, omega, force, torque, mass, inertia, beta, u, has_implicit, imp, h, dt, x_build,
-               lo, per, disp2):
-    """First half kick, drift, periodic wrap; returns the largest squared displacement [m^2]
-    since the last neighbour build (periodic axes by minimum image)."""
+               lo, per, disp):
+    """First half kick, drift, periodic wrap; disp[i] = particle i's displacement since the last
+    neighbour build [m] (periodic axes by minimum image); returns the largest."""
     n = x.shape[0]
     for i in prange(n):
         m = mass[i]
@@ -52,12 +52,12 @@ def kick_drift(x, v, omega, force, torque, mass, inertia, beta, u, has_implicit,
                 dd -= L * math.floor(dd / L + 0.5)
             x[i, a] = xa
             d2 += dd * dd
-        disp2[i] = d2
-    m2 = 0.0
+        disp[i] = math.sqrt(d2)
+    dmax = 0.0
     for i in range(n):
-        if disp2[i] > m2:
-            m2 = disp2[i]
-    return m2
+        if disp[i] > dmax:
+            dmax = disp[i]
+    return dmax
 
 
 @njit(parallel=True, cache=True)

@@ -140,6 +140,25 @@ def pairs_from_slab(slab, counts, pid, offsets, p1, p2):
             w += 1
 
 
+#: the slack's margin over the contact distance r1 + r2 + reach (pair_slack): far above the
+#: rounding of the force loop's own reach test (about 1e-16 of the distance)
+SLACK_MARGIN = 1e-9
+
+
+@njit(parallel=True, cache=True)
+def pair_slack(x, radius, material, p1, p2, per, matpair, reach, slack):
+    """slack[k] = d - (r1 + r2 + reach) - SLACK_MARGIN (r1 + r2 + reach) [m] at the positions x
+    of a rebuild (d the centre distance, minimum image; reach (rows,) the reach of each
+    parameter row). Both particles together must move more than that before the pair can come
+    within reach (triangle inequality), so pair_forces may skip a released pair until they have."""
+    for k in prange(p1.shape[0]):
+        i = p1[k]
+        j = p2[k]
+        dx, dy, dz = min_image(x[i, 0] - x[j, 0], x[i, 1] - x[j, 1], x[i, 2] - x[j, 2], per)
+        rc = radius[i] + radius[j] + reach[matpair[material[i], material[j]]]
+        slack[k] = math.sqrt(dx * dx + dy * dy + dz * dz) - rc - SLACK_MARGIN * rc
+
+
 @njit(cache=True)
 def permute_rows(a, order, scratch):
     """a[r] = old a[order[r]] in place, through scratch (at least a's size, same dtype)."""
