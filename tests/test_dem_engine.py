@@ -82,6 +82,27 @@ def test_adaptive_skin_grows_under_frequent_rebuilds_and_changes_no_result():
         dem.Simulation(skin=1e-4, skin_max=5e-5)
 
 
+def test_released_pairs_skipped_on_their_slack_change_nothing(monkeypatch):
+    # the force loop skips a released pair while the displacements since the rebuild leave it
+    # out of reach (dem/kernels/neighbours.py pair_slack); with no slack (-inf) it tests every
+    # pair in full: the two runs must agree bit for bit, and the skip must have been in use
+    fast = _bed()
+    fast.run(1500)
+    nb, d = fast.neighbours, fast._disp
+    skipped = (nb.live == 0) & (d[nb.p1] + d[nb.p2] < nb.slack)
+    assert skipped.sum() > 0.1 * nb.p1.size
+
+    from dem.neighbours import NeighbourLists
+
+    def no_slack(self, x, *args):
+        self.slack = np.full(self.p1.shape[0], -np.inf)
+    monkeypatch.setattr(NeighbourLists, "set_slack", no_slack)
+    full = _bed()
+    full.run(1500)
+    assert np.all(np.isneginf(full.neighbours.slack))
+    _assert_identical(_snapshot(fast), _snapshot(full))
+
+
 def test_restart_resumes_bit_for_bit(tmp_path):
     ref, again = split_by_restart(_bed, 1500, 700, tmp_path / "r.npz")
     _assert_identical(_snapshot(ref), _snapshot(again))
