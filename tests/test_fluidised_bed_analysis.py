@@ -78,7 +78,8 @@ def test_schedule_refuses_bad_factors():
 def test_steps_csv_round_trip(tmp_path):
     rows = [{"branch": b, "U_m_per_s": u, "U_over_Umf_ref": u / 2.9e-3, "dP_mean_Pa": 10.0 * u / 1e-3,
              "dP_std_Pa": 0.1, "dP_drift_Pa": 0.01, "bed_height_m": 1e-3, "bubble_fraction": 0.0,
-             "eps_fluctuation": 0.001} for b, u in (("up", 1e-3), ("up", 2e-3), ("down", 1e-3))]
+             "eps_fluctuation": 0.001, "solids_velocity_m_per_s": 2e-5, "eps_bulk": 0.4,
+             "dP_over_di_felice_at_slip": 0.98} for b, u in (("up", 1e-3), ("up", 2e-3), ("down", 1e-3))]
     path = plots.write_steps_csv(tmp_path / "steps.csv", rows)
     back = plots.read_steps_csv(path)
     assert back == rows

@@ -99,3 +99,53 @@ def test_wall_vertical_forces_splits_side_walls_from_the_floor():
     assert floor == 2.0
     assert wall_vertical_forces({"j": np.array([0]), "normal": np.zeros((1, 3)), "normal_force": np.ones(1),
                                  "tangential_force": np.zeros((1, 3))}) == (0.0, 0.0)
+
+
+def test_solids_velocity_is_half_the_rate_of_the_height():
+    from coupler.cases.fluidised_bed.analysis import solids_velocity
+
+    t = np.linspace(0.01, 0.02, 11)
+    # H = 2 <z>: a bed rising at 3e-4 m/s in height moves its particles up at 1.5e-4 m/s
+    assert solids_velocity(t, 2.7e-3 + 3e-4 * (t - 0.01)) == pytest.approx(1.5e-4, rel=1e-9)
+    assert abs(solids_velocity(t, np.full(11, 2.7e-3))) < 1e-20      # rounding of the mean only
+    with pytest.raises(ValueError, match="span a time interval"):
+        solids_velocity(np.full(3, 0.01), np.ones(3))
+
+
+def test_a_creeping_fixed_bed_reads_di_felice_at_the_slip():
+    """A fixed bed whose particles rise at a known speed while its dP follows Di Felice at the
+    slip U - v_s (the gas flux relative to the particles): dP/Di Felice(U) reads v_s/U low, the
+    slip-corrected ratio reads 1 at every rising step below U_mf."""
+    settings = load_settings("quick")
+    props = settings.props
+    s, t, dp, rec_t, rec_h, rec_eps, H, weight, u_ref, _ = _synthetic_run(settings)
+    U_t, U_r = s.velocity(t), s.velocity(rec_t)
+    rise = 0.3                                   # height rate over U: particles rise at 0.15 U
+    fixed_r = U_r <= u_ref
+    start = np.array([next(st.t_start for st in s.steps if st.t_start - s.ramp - 1e-12 <= x <= st.t_end + 1e-12)
+                      for x in rec_t])
+    rec_h = np.where(fixed_r, H * (1 + 1e-6) + rise * U_r * (rec_t - start), rec_h)
+    # the dP each instant from the bed's own height and rise at that instant
+    start_t = np.array([next(st.t_start for st in s.steps if st.t_start - s.ramp - 1e-12 <= x <= st.t_end + 1e-12)
+                        for x in t])
+    h_t = H * (1 + 1e-6) + rise * U_t * (t - start_t)
+    eps_t = 1 - settings.n_particles * props.particle_volume / (settings.area * h_t)
+    dp_fixed = h_t * th.di_felice_gradient(np.maximum(U_t * (1 - rise / 2), 1e-12), eps_t, props)
+    dp = np.where(U_t <= u_ref, np.minimum(dp_fixed, weight), dp)
+    res = post.evaluate(t, dp, rec_t, rec_h, rec_eps, s, settings, packing={"eps_bulk": EPS})
+    m = res["metrics"]
+    fixed = [r for r in res["rows"] if r["branch"] == "up" and r["U_m_per_s"] < u_ref]
+    assert fixed
+    for r in fixed:
+        assert r["solids_velocity_m_per_s"] == pytest.approx(rise / 2 * r["U_m_per_s"], rel=1e-9)
+        # the height grows by about 0.3 % over a window, and the ratio takes Di Felice at the
+        # window's mean height, not the mean of Di Felice over it: 1 within 1e-3 (the uncorrected
+        # ratio is 0.15 low)
+        assert r["dP_over_di_felice_at_slip"] == pytest.approx(1.0, abs=1e-3)
+    assert m["fixed_bed_max_solids_velocity_over_u"] == pytest.approx(rise / 2, rel=1e-9)
+    assert m["fixed_bed_dp_over_di_felice_at_slip_min"] == pytest.approx(1.0, abs=1e-3)
+    # without the slip the same bed reads below Di Felice by about the rise
+    plain = fixed[0]["dP_mean_Pa"] / (fixed[0]["bed_height_m"]
+                                      * th.di_felice_gradient(fixed[0]["U_m_per_s"], fixed[0]["eps_bulk"], props))
+    assert plain < 1 - 0.9 * rise / 2
+    assert "particles rising at up to 0.150 U" in post.summary_text(res)

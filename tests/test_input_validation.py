@@ -413,6 +413,8 @@ def test_bed_settings_check_the_file_its_variants_and_overrides(tmp_path):
         assert load_settings(variant).n_particles > 0
     short = json.loads((ROOT / "foam_cases/fluidisedBed/full-short.json").read_text())
     assert load_settings("full", overrides=short).raw["protocol"]["hold_fluid"] == 0.02
+    longer = json.loads((ROOT / "foam_cases/fluidisedBed/full-fixed-bed.json").read_text())
+    assert load_settings("full", overrides=longer).raw["protocol"]["hold_fixed"] == 0.03
     with pytest.raises(SettingsError, match=r'--override \(entries of bed.json\): protocol.hold_fluid = "0.02": '
                                             r"must be a number > 0 \[s\], not a string"):
         load_settings("small", overrides={"protocol": {"hold_fluid": "0.02"}})

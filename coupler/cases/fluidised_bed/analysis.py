@@ -117,6 +117,25 @@ def bed_height(z, floor: float = 0.0) -> float:
     return 2.0 * float(np.mean(z - floor))
 
 
+def solids_velocity(t, height) -> float:
+    """Mean vertical velocity of the particles [m/s] over samples of the bed height.
+
+    With the height H = 2 <z> (:func:`bed_height`), d<z>/dt = (1/2) dH/dt: half the slope of a
+    least-squares line through (t [s], H [m]). A soft bed keeps rising for a while after each
+    velocity step while the gas takes up its weight (its contacts unload), and the gas sees
+    that motion: see :func:`theory.slip_velocity`.
+    """
+    t = np.asarray(t, dtype=float)
+    h = np.asarray(height, dtype=float)
+    if t.shape != h.shape or t.size < 2:
+        raise ValueError(f"t and height must be 1-D of the same length >= 2, got {t.shape} and {h.shape}")
+    tc = t - t.mean()
+    denom = float(np.dot(tc, tc))
+    if denom == 0.0:
+        raise ValueError("the height samples must span a time interval")
+    return 0.5 * float(np.dot(tc, h - h.mean())) / denom
+
+
 def in_bed_mask(cell_z_top, height: float):
     """Cells whose whole extent lies below the bed surface: ndarray(bool, shape=(ncell,)).
 

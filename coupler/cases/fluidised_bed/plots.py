@@ -11,7 +11,8 @@ from pathlib import Path
 import numpy as np
 
 CSV_COLUMNS = ("branch", "U_m_per_s", "U_over_Umf_ref", "dP_mean_Pa", "dP_std_Pa", "dP_drift_Pa",
-               "bed_height_m", "bubble_fraction", "eps_fluctuation")
+               "bed_height_m", "bubble_fraction", "eps_fluctuation", "solids_velocity_m_per_s", "eps_bulk",
+               "dP_over_di_felice_at_slip")
 
 
 def _pyplot():

@@ -51,7 +51,8 @@ def evaluate(t_dp, dp, rec_t, rec_h, rec_eps, schedule, settings, packing: dict,
         row = {"branch": step.branch, "U_m_per_s": step.U, "U_over_Umf_ref": step.U / schedule.u_ref,
                "dP_mean_Pa": rec.mean, "dP_std_Pa": rec.std, "dP_drift_Pa": rec.drift,
                "bed_height_m": float(h.mean()), "bubble_fraction": float(np.nanmean(bubbles)),
-               "eps_fluctuation": float(fluct)}
+               "eps_fluctuation": float(fluct),
+               "solids_velocity_m_per_s": analysis.solids_velocity(np.asarray(rec_t)[sel], h)}
         if rec_wall is not None:
             wall = np.asarray(rec_wall, float)[sel] / settings.area
             row["side_wall_support_Pa"] = float(wall[:, 0].mean())
@@ -71,6 +72,15 @@ def evaluate(t_dp, dp, rec_t, rec_h, rec_eps, schedule, settings, packing: dict,
     slopes = th.predicted_fixed_bed_slopes(u_fixed, eps_fixed, h_fixed, props, formulation)
     u_mf_df = th.u_mf_di_felice(eps_fixed, props, formulation)
     u_mf_ergun = th.u_mf_ergun(eps_fixed, props)
+    for r in rows:
+        # the step against Di Felice at its own bulk eps (from its height) and at the slip the
+        # gas sees (U less the particles' rise): what the drag law predicts for that bed, moving
+        h = r["bed_height_m"]
+        eps_r = 1.0 - settings.n_particles * props.particle_volume / (settings.area * h)
+        slip = float(th.slip_velocity(r["U_m_per_s"], r["solids_velocity_m_per_s"]))
+        r["eps_bulk"] = eps_r
+        r["dP_over_di_felice_at_slip"] = (r["dP_mean_Pa"] / (h * float(th.di_felice_gradient(slip, eps_r, props, formulation)))
+                                          if 0.0 < eps_r < 1.0 and slip > 0.0 else float("nan"))
     below = [r for r in up if r["U_m_per_s"] < fit.u_mf]
     top = [r for r in rows if r["U_over_Umf_ref"] >= max(x["U_over_Umf_ref"] for x in rows) - 1e-9]
     detect = float(proto["bubble_detect_fraction"])
@@ -90,6 +100,10 @@ def evaluate(t_dp, dp, rec_t, rec_h, rec_eps, schedule, settings, packing: dict,
         "bed_height_fixed_m": h_fixed,
         "max_bubble_fraction_below_umf": max((r["bubble_fraction"] for r in below), default=0.0),
         "min_bubble_fraction_top": min(r["bubble_fraction"] for r in top),
+        "fixed_bed_dp_over_di_felice_at_slip_min": min((r["dP_over_di_felice_at_slip"] for r in below), default=float("nan")),
+        "fixed_bed_dp_over_di_felice_at_slip_max": max((r["dP_over_di_felice_at_slip"] for r in below), default=float("nan")),
+        "fixed_bed_max_solids_velocity_over_u": max((r["solids_velocity_m_per_s"] / r["U_m_per_s"] for r in below),
+                                                    default=float("nan")),
         "max_abs_drift_over_std": max(abs(r["dP_drift_Pa"]) / max(r["dP_std_Pa"], 1e-3 * abs(r["dP_mean_Pa"]))
                                       for r in rows),
     }
@@ -180,6 +194,9 @@ def summary_text(result: dict, cost: dict | None = None) -> str:
     lines += [
         f"  fixed-bed slope {m['fixed_bed_slope_Pa_s_per_m'] * 1e-3:7.3f} Pa per mm/s; /Ergun = "
         f"{m['slope_over_ergun']:.3f}, /Di Felice = {m['slope_over_di_felice']:.3f}",
+        f"  fixed steps (rising, below U_mf) at their own eps and the slip U - v_s: dP/Di Felice"
+        f" {m['fixed_bed_dp_over_di_felice_at_slip_min']:.3f}-{m['fixed_bed_dp_over_di_felice_at_slip_max']:.3f};"
+        f" particles rising at up to {m['fixed_bed_max_solids_velocity_over_u']:.3f} U",
         f"  bubbles: max fraction below U_mf {m['max_bubble_fraction_below_umf']:.4f},"
         f" at the top velocity {m['min_bubble_fraction_top']:.4f} (detected above {r['bubble_detect_fraction']:g})",
     ]

@@ -25,6 +25,9 @@ Fluidised bed: the frictional pressure drop equals the buoyant weight of the par
 column area, ``dP = M g (1 - rho_f/rho_p) / A = (1-eps)(rho_p - rho_f) g H``, in either
 formulation. Minimum fluidisation is where the fixed-bed prediction reaches it; Wen & Yu's
 correlation ``Re_mf = sqrt(33.7^2 + 0.0408 Ar) - 33.7`` is the empirical comparison.
+
+A bed whose particles move: the fixed-bed formulas hold with the slip ``U - v_s`` in place of
+``U`` (:func:`slip_velocity`), ``v_s`` the particles' mean vertical velocity.
 """
 from __future__ import annotations
 
@@ -192,6 +195,17 @@ def u_mf_wen_yu(props: BedProperties) -> float:
     """Wen & Yu (1966): Re_mf = sqrt(33.7^2 + 0.0408 Ar) - 33.7; returns U_mf [m/s]."""
     re_mf = math.sqrt(33.7**2 + 0.0408 * props.archimedes) - 33.7
     return re_mf * props.mu / (props.rho_f * props.d)
+
+
+def slip_velocity(U, v_s):
+    """Superficial slip velocity U - v_s [m/s] that the drag of a moving bed responds to.
+
+    Gas and particles fill the column, and no particle crosses the distributor, so the volume
+    fluxes add up to the inlet's: eps u + (1 - eps) v_s = U, and the slip flux is
+    eps (u - v_s) = U - v_s. U: superficial gas velocity [m/s]; v_s: the particles' mean
+    vertical velocity [m/s] (a bed rising as its contacts unload has v_s > 0).
+    """
+    return np.asarray(U, dtype=float) - np.asarray(v_s, dtype=float)
 
 
 def slope_through_origin(U, dP) -> float:
