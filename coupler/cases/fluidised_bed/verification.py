@@ -57,7 +57,8 @@ def fluidised_bed_small(quick: bool = False) -> dict:
                                  "plateau_floor_support_over_weight", "plateau_over_weight", "plateau_Pa", "slope_over_di_felice", "slope_over_ergun",
                                  "u_mf_measured", "u_mf_over_di_felice", "u_mf_over_ergun", "eps_fixed_bed",
                                  "bed_height_fixed_m", "max_bubble_fraction_below_umf", "min_bubble_fraction_top",
-                                 "n_fixed_points", "n_plateau_points")}
+                                 "n_fixed_points", "n_plateau_points", "fixed_bed_dp_over_di_felice_at_slip_min",
+                                 "fixed_bed_dp_over_di_felice_at_slip_max", "fixed_bed_max_solids_velocity_over_u")}
     metrics.update({"eps_core": res["packing"]["eps_core"], "coordination_all": res["packing"]["coordination_all"],
                     "wall_s": res["cost"]["wall_s"], "particle_steps_per_s": res["cost"]["particle_steps_per_s"]})
     metrics["checks"] = checks
