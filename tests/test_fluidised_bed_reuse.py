@@ -121,3 +121,25 @@ def test_a_pour_shorter_than_the_fall_is_warned():
     with pytest.warns(UserWarning, match=r"packing\.settle_time .* shorter than the fill's fall") as rec:
         packing.settle(sim, settings)
     assert any("= 0.008 s is shorter" in str(w.message) for w in rec)
+
+
+def test_a_packing_of_one_law_starts_a_run_of_another_through_packing_contact_law(tmp_path):
+    over = {"n_particles": 30, "dem": {"contact_law": "hertz-no-slip"}}
+    noslip = load_settings("quick", overrides=over)
+    sim = packing.build_simulation(noslip)
+    packing.save_packing(sim, tmp_path / "packing.npz")
+    mindlin = {**over, "dem": {"contact_law": "hertz-mindlin"}}
+    with pytest.raises(ValueError, match="'contacts' differs"):
+        packing.load_packing(tmp_path / "packing.npz", load_settings("quick", overrides=mindlin))
+    carried = load_settings("quick", overrides={**mindlin, "packing": {"contact_law": "hertz-no-slip"}})
+    assert packing.packing_contact_law(carried) == "hertz-no-slip"
+    assert packing.run_contact_law(carried) == "hertz-mindlin"
+    loaded = packing.load_packing(tmp_path / "packing.npz", carried)
+    assert loaded.to_config()["contacts"] == sim.to_config()["contacts"]
+    run = packing.restiffen(loaded, carried)
+    tangential = {c["tangential"] for c in run.to_config()["contacts"]}
+    assert tangential == {"mindlin-deresiewicz"}
+    # the carried-over bed (the run's own packing.npz) loads again with the same settings
+    packing.save_packing(run, tmp_path / "carried.npz")
+    again = packing.load_packing(tmp_path / "carried.npz", carried)
+    np.testing.assert_array_equal(np.asarray(again.state.x), np.asarray(run.state.x))

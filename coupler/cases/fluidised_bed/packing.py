@@ -82,7 +82,7 @@ def build_simulation(settings, x=None, E: float | None = None, dt: float | None 
                                   friction=p["friction"], restitution=p["restitution"]))
     sim.add_material(dem.Material("wall", E=E_wall, nu=w["nu"], density=p["density"],
                                   friction=w["friction"], restitution=w["restitution"]))
-    law = settings.raw["dem"].get("contact_law", "hertz-mindlin")
+    law = packing_contact_law(settings) if stage == "pack" else run_contact_law(settings)
     sim.set_contact("glass", "glass", law=law, damping="thornton")
     sim.set_contact("glass", "wall", law=law, damping="thornton")
     cohesion.set_contacts(sim, settings, law, stage)
@@ -104,6 +104,19 @@ def skin_max(settings) -> float | None:
     if f is None:
         return None
     return max(float(f), settings.raw["dem"]["skin_fraction"]) * settings.raw["particles"]["diameter"]
+
+
+def run_contact_law(settings) -> str:
+    """The contact-law preset of the run: dem.contact_law."""
+    return settings.raw["dem"].get("contact_law", "hertz-mindlin")
+
+
+def packing_contact_law(settings) -> str:
+    """The contact-law preset the bed is packed with: packing.contact_law, default the run's.
+    A bed packed with another law is carried over to the run's (:func:`restiffen`: tangential
+    history dropped, released for ``packing.resettle_time``), so runs of two laws can share
+    one packing, as runs of two stiffnesses share one through stiffness.E_pack."""
+    return settings.raw["packing"].get("contact_law") or run_contact_law(settings)
 
 
 def packing_modulus(settings) -> float:
@@ -300,9 +313,15 @@ def load_packing(path, settings):
     if n != settings.n_particles:
         raise ValueError(f"packing file {path}: {n} particles, the settings ask for n_particles = "
                          f"{settings.n_particles}")
-    # stage "pack": a cohesive run packed dry (cohesion.pack) starts from a dry bed's file
+    # stage "pack": a cohesive run packed dry (cohesion.pack) starts from a dry bed's file, a
+    # run packed with packing.contact_law from a file of that law
     ref = build_simulation(settings, x=np.asarray(sim.state.x), stage="pack").to_config()
     got = sim.to_config()
+    if _canon(ref.get("contacts")) != _canon(got.get("contacts")):
+        # a run's own packing.npz, written after the carry-over, holds the run's laws
+        run_ref = build_simulation(settings, x=np.asarray(sim.state.x), stage="run").to_config()
+        if _canon(run_ref.get("contacts")) == _canon(got.get("contacts")):
+            ref = run_ref
     for key in ref:
         if key == "skin_max":
             continue        # the rebuild schedule only: set from these settings below

@@ -121,10 +121,13 @@ def run_bed(settings, out_dir, bridge: str | None = None, log=print, render: boo
             settle_info = packing.settle(sim, settings)
             settle_clock = float(sim.stats.time)
             # a cohesive bed is always carried over: that is where its adhesion is switched on
-            if E_pack != settings.raw["stiffness"]["E_run"] or sim.dt != dt_run or cohesion.is_cohesive(settings):
+            law_pack, law_run = packing.packing_contact_law(settings), packing.run_contact_law(settings)
+            if (E_pack != settings.raw["stiffness"]["E_run"] or sim.dt != dt_run or cohesion.is_cohesive(settings)
+                    or law_pack != law_run):
                 sim = packing.restiffen(sim, settings)
-                log(f"[fluidised-bed] packed at E = {E_pack:g} Pa, dt = {settle_info['dt']:.4g} s; "
-                    f"carried over to E_run and dt = {sim.dt:.4g} s")
+                log(f"[fluidised-bed] packed at E = {E_pack:g} Pa, dt = {settle_info['dt']:.4g} s"
+                    + (f", law {law_pack}" if law_pack != law_run else "")
+                    + f"; carried over to E_run and dt = {sim.dt:.4g} s" + (f", law {law_run}" if law_pack != law_run else ""))
             pack = packing.measure_packing(sim, settings).as_dict()
             pack.update({"settle_" + k: v for k, v in settle_info.items()})
             pack["settle_total_time"] = settle_clock
