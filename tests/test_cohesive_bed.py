@@ -165,3 +165,8 @@ def test_full_hold_series_brackets_u_mf_and_ends_at_the_hold():
     assert down == []
     assert sum(f < 1.0 for f in up) == 2 and sum(f > 1.0 for f in up) == 3
     assert up == sorted(up) and up[-1] * u_ref == pytest.approx(0.01, rel=1e-12)
+    # fixed steps held as long as the dry full protocol holds them: shorter holds let the
+    # soft dry bed's creep move its knee (docs/cohesive-bed.md)
+    for variant in ("full-hold", "full"):
+        series = load_settings(BASE_VARIANT[variant], overrides=series_overrides(variant, 0.0))
+        assert series.raw["protocol"]["hold_fixed"] == load_settings("full").raw["protocol"]["hold_fixed"]

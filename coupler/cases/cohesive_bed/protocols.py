@@ -21,7 +21,7 @@ SERIES = {
     "small": {"protocol": {"factors_up": [0.25, 0.5, 0.75, 1.0, 1.25, 1.5, 2.0, 3.0, 4.0, 6.0],
                            "factors_down": [4.0, 2.0, 1.0, 0.5], "hold_fixed": 0.008, "hold_fluid": 0.03}},
     "full": {"protocol": {"factors_up": [0.2, 0.4, 0.6, 0.8, 1.0, 1.25, 1.5, 2.0, 3.0, 4.0, 8.0],
-                          "factors_down": [4.0, 1.5, 0.8, 0.4], "hold_fixed": 0.005, "hold_fluid": 0.02,
+                          "factors_down": [4.0, 1.5, 0.8, 0.4], "hold_fixed": 0.03, "hold_fluid": 0.02,
                           "ramp": 0.001}},
 }
 
@@ -31,11 +31,14 @@ SERIES = {
 SERIES["quick-wide"] = {"column": [0.0008, 0.0008, 0.006], "cells": [4, 4, 30], "n_particles": 9000,
                         "protocol": {"factors_up": [0.5, 1.0, 1.5, 2.0], "factors_down": [], "hold_fixed": 0.006,
                                      "hold_fluid": 0.015, "ramp": 0.001}}
+#: (the full bed's fixed steps are held 30 ms, as bed.json holds them: with 5 ms the soft dry
+#: bed creeps up at up to 21 % of U and its fixed-bed dP reads low, which moved its knee past
+#: the K = 5 bed's; docs/cohesive-bed.md)
 #: the headline bed (100,000 particles, 40 dp wide, 10 x 10 x 50 cells) on the shortest
 #: protocol that still gives the knee (two rising steps on each side of U_mf) and then the
 #: hold at 0.01 m/s: about a quarter of the full series' gas time, for the channel question
 #: (a run of hours here: use --resume)
-SERIES["full-hold"] = {"protocol": {"factors_up": [0.4, 0.8, 1.25, 2.0], "factors_down": [], "hold_fixed": 0.005,
+SERIES["full-hold"] = {"protocol": {"factors_up": [0.4, 0.8, 1.25, 2.0], "factors_down": [], "hold_fixed": 0.03,
                                     "hold_fluid": 0.015, "ramp": 0.001}}
 #: the bed.json variant each series entry starts from
 BASE_VARIANT = {"quick": "quick", "small": "small", "full": "full", "quick-wide": "quick", "full-hold": "full"}
