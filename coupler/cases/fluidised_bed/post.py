@@ -67,7 +67,11 @@ def evaluate(t_dp, dp, rec_t, rec_h, rec_eps, schedule, settings, packing: dict,
     # fraction from that height (the bulk value the fluid feels on average)
     fixed_rows = up[:fit.n_fixed]
     h_fixed = float(np.mean([r["bed_height_m"] for r in fixed_rows]))
-    eps_fixed = 1.0 - settings.n_particles * props.particle_volume / (settings.area * h_fixed)
+
+    def bulk_eps(h):
+        return 1.0 - settings.n_particles * props.particle_volume / (settings.area * h)
+
+    eps_fixed = bulk_eps(h_fixed)
     u_fixed = np.array([r["U_m_per_s"] for r in fixed_rows])
     slopes = th.predicted_fixed_bed_slopes(u_fixed, eps_fixed, h_fixed, props, formulation)
     u_mf_df = th.u_mf_di_felice(eps_fixed, props, formulation)
@@ -76,7 +80,7 @@ def evaluate(t_dp, dp, rec_t, rec_h, rec_eps, schedule, settings, packing: dict,
         # the step against Di Felice at its own bulk eps (from its height) and at the slip the
         # gas sees (U less the particles' rise): what the drag law predicts for that bed, moving
         h = r["bed_height_m"]
-        eps_r = 1.0 - settings.n_particles * props.particle_volume / (settings.area * h)
+        eps_r = bulk_eps(h)
         slip = float(th.slip_velocity(r["U_m_per_s"], r["solids_velocity_m_per_s"]))
         r["eps_bulk"] = eps_r
         r["dP_over_di_felice_at_slip"] = (r["dP_mean_Pa"] / (h * float(th.di_felice_gradient(slip, eps_r, props, formulation)))
