@@ -15,6 +15,10 @@ if not ({"NUMBA_THREADING_LAYER", "NUMBA_THREADING_LAYER_PRIORITY"} & set(_os.en
     _os.environ["NUMBA_THREADING_LAYER_PRIORITY"] = "omp workqueue tbb"  # for child processes
     _numba.config.THREADING_LAYER_PRIORITY = ["omp", "workqueue", "tbb"]
 
+from dem.memory import fix_mmap_threshold as _fix_mmap_threshold
+
+_fix_mmap_threshold()           # freed neighbour tables go back to the system (dem/memory.py)
+
 from dem import insertion
 from dem.contact.probe import ContactProbe
 from dem.io.restart import load_restart

@@ -7,14 +7,18 @@ in ``dem.kernels.layout``) and a live flag (0 once the pair is out of reach and 
 zeroed). ``ptr``/``idx`` list each particle's pairs in the order of the partner's persistent id,
 which fixes the order of every force sum (results do not depend on threads, rows or skin).
 Walls have the same per-contact arrays with a ``w`` prefix; ``wptr`` indexes them per particle.
-A rebuild reorders the particle rows by cell and carries every history row by persistent ids.
+A rebuild reorders the particle rows by cell and carries every history row by persistent ids,
+moving the rows inside their tables (one history table at the peak, not two).
 """
 from __future__ import annotations
 
 import numpy as np
 
 from dem.kernels import neighbours as knb
-from dem.kernels.layout import BUF_TC
+from dem.kernels.layout import BUF_TC, BUF_WIDTH
+
+# the rebuild zeroes a buffer's force columns as one slice, before the carried t_c
+assert BUF_TC == BUF_WIDTH - 1
 
 #: the arrays of a list set, as saved in restart files (with an ``nb_`` prefix)
 ARRAYS = ("p1", "p2", "hist", "out", "live", "ptr", "idx", "wp", "ww", "whist", "wout", "wlive",
@@ -38,6 +42,7 @@ class NeighbourLists:
         self.wlive = np.zeros(0, np.uint8)
         self.wptr = np.zeros(1, np.int64)
         self.hist_names: tuple = ()
+        self._stores: dict = {}         # the tables behind hist and out, with spare rows
         self.slab_width = 16            # partner slots per particle of the pair search
 
     # ------------------------------------------------------------------ persistence
@@ -71,9 +76,10 @@ class NeighbourLists:
         self.hist_names = tuple(names)
 
     # ------------------------------------------------------------------ geometry
-    def pair_vectors(self, x, periodic):
-        """Centre-to-centre vectors x[p1] - x[p2] (minimum image) [m] and their lengths."""
-        dx = x[self.p1] - x[self.p2]
+    def pair_vectors(self, x, periodic, rows=slice(None)):
+        """Centre-to-centre vectors x[p1] - x[p2] (minimum image) [m] and their lengths, of the
+        listed pairs ``rows`` (a slice; all by default)."""
+        dx = x[self.p1[rows]] - x[self.p2[rows]]
         for a in range(3):
             L = periodic[a]
             if L > 0:
@@ -95,11 +101,29 @@ class NeighbourLists:
     def set_slack(self, x, radius, material, periodic, matpair, reach) -> None:
         """Each pair's slack at the positions x of the rebuild just done (knb.pair_slack);
         reach (rows,) [m] per parameter row."""
+        self.slack = None           # the old slack goes first: it is not read here
         self.slack = np.empty(self.p1.shape[0])
         knb.pair_slack(x, radius, material, self.p1, self.p2, periodic, matpair,
                        np.ascontiguousarray(reach, dtype=np.float64), self.slack)
 
     # ------------------------------------------------------------------ rebuild
+    def _table(self, key: str, n_old: int, rows: int, width: int) -> np.ndarray:
+        """The table behind self.<key> (its first n_old rows those of self.<key>) with at least
+        max(n_old, rows) rows; grown by a quarter when short. Spare rows that are never written
+        take no memory (the pages of a fresh large array are mapped on first touch)."""
+        cur = getattr(self, key)
+        if cur.shape[1] != width:
+            raise ValueError(f"{key} has {cur.shape[1]} columns, the contact laws need {width}")
+        store = self._stores.get(key)
+        if store is None or cur.base is not store or not cur.flags.c_contiguous:
+            store = cur
+        if store.shape[0] < max(n_old, rows):
+            grown = np.empty((rows + rows // 4 + 16, width))
+            grown[:n_old] = cur[:n_old]
+            store = grown
+        self._stores[key] = store
+        return store
+
     def rebuild(self, st, next_pid: int, cut_extra: float, periodic, periodic_lo, wall_point,
                 wall_normal, width: int, hist_names: tuple) -> None:
         """New lists for the state st (its rows are reordered by cell here): pairs closer than
@@ -133,6 +157,7 @@ class NeighbourLists:
             cs[a] = Ls[a] / nc[a] if nc[a] > 1 else max(Ls[a], cs0) * (1.0 + 1e-12) + 1e-300
         order, cell_start = knb.cell_sort(st.x, lo, cs, nc)
         st.permute(order)
+        del order
         counts = np.empty(n, np.int64)
         # the slab is freed after each build (it would add to the peak, when the old and new
         # lists coexist) but its width is kept, so that a second search stays the rare case
@@ -151,13 +176,24 @@ class NeighbourLists:
         p2 = np.empty(P, np.int32)
         knb.pairs_from_slab(slab, counts, st.pid, offsets, p1, p2)
         del slab
-        hist = np.empty((P, width))
-        out = np.zeros((P, 8))
+        # the history and buffer rows move inside their tables (gather_rows_in_place): a second
+        # table would double the lists' share of the peak memory at every rebuild
+        src = np.empty(P, np.int32)
+        knb.pair_sources(self.ptr, self.idx, self.p1, self.p2, old_pid, old_row, st.pid, p1, p2,
+                         src)
+        n_old = self.p1.shape[0]
+        hist = self._table("hist", n_old, P, width)
+        knb.gather_rows_in_place(hist, src, n_old, np.zeros(width))
+        out = self._table("out", n_old, P, BUF_WIDTH)
+        empty_row = np.zeros(BUF_WIDTH)
+        empty_row[BUF_TC] = np.inf         # no contact time seen yet
+        knb.gather_rows_in_place(out, src, n_old, empty_row)
+        del src
+        # the old pairs are done with: released before the incidence rows are built
+        self.p1, self.p2, self.ptr, self.idx, self.live = p1, p2, None, None, None
+        hist, out = hist[:P], out[:P]
+        out[:, :BUF_TC] = 0.0              # the forces are the next step's; t_c is history
         live = np.ones(P, np.uint8)          # carried history rows may be touching
-        tc = np.empty(P)
-        knb.transfer_pairs(self.ptr, self.idx, self.p1, self.p2, old_pid, old_row, self.hist,
-                           self.out[:, BUF_TC].copy(), st.pid, p1, p2, hist, tc)
-        out[:, BUF_TC] = tc
         ptr, idx = knb.incidence(n, p1, p2, st.pid)
         woff = np.zeros(n + 1, np.int64)
         knb.search_walls(st.x, st.radius, wall_point, wall_normal, cut_extra, True, woff,

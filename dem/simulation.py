@@ -24,6 +24,7 @@ import numpy as np
 from dem.contacts import ContactTable
 from dem.integrator import VelocityVerlet
 from dem.kernels.layout import BUF_S
+from dem.kernels import overlap as koverlap
 from dem.neighbours import NeighbourLists, adapted_skin
 from dem.materials import Material, effective_modulus
 from dem.schema import RADIUS_RANGE
@@ -478,21 +479,29 @@ class Simulation:
             self._prepared = False
             raise
 
+    OVERLAP_CHUNK = 1 << 13       # pairs per chunk of the initial-overlap check
+
     def _check_overlaps(self, new_from: int = 0) -> None:
         """Initial overlaps of the particles with pid >= new_from (with anything)."""
         nb, st = self.neighbours, self.state
         tol = self.overlap_tolerance
-        if nb.p1.size:
-            d = self._pair_vectors()[1]
-            r1, r2 = st.radius[nb.p1], st.radius[nb.p2]
+        worst, k = -np.inf, -1
+        # in chunks: whole-list temporaries would set the run's peak memory (about 250 B per
+        # particle in a dense bed, more than a rebuild needs)
+        for c0 in range(0, nb.p1.size, self.OVERLAP_CHUNK):
+            rows = slice(c0, c0 + self.OVERLAP_CHUNK)
+            p1, p2 = nb.p1[rows], nb.p2[rows]
+            d = nb.pair_vectors(st.x, self.periodic, rows)[1]
+            r1, r2 = st.radius[p1], st.radius[p2]
             rel = (r1 + r2 - d) / np.minimum(r1, r2)
             if new_from:
-                rel = np.where(np.maximum(st.pid[nb.p1], st.pid[nb.p2]) >= new_from, rel, -np.inf)
-            if rel.max() > tol:
-                k = int(rel.argmax())
-                raise ValueError(f"initial overlap of particles {st.pid[nb.p1[k]]} and "
-                                 f"{st.pid[nb.p2[k]]} is {rel[k]:.3g} of the smaller radius; "
-                                 f"allowed <= overlap_tolerance = {tol}")
+                rel = np.where(np.maximum(st.pid[p1], st.pid[p2]) >= new_from, rel, -np.inf)
+            if rel.max() > worst:
+                worst, k = float(rel.max()), c0 + int(rel.argmax())
+        if worst > tol:
+            raise ValueError(f"initial overlap of particles {st.pid[nb.p1[k]]} and "
+                             f"{st.pid[nb.p2[k]]} is {worst:.3g} of the smaller radius; "
+                             f"allowed <= overlap_tolerance = {tol}")
         if nb.wp.size:
             dw = self._wall_distances()
             rel = (st.radius[nb.wp] - dw) / st.radius[nb.wp]
@@ -561,16 +570,15 @@ class Simulation:
             return              # particles without a normal law may pass through each other
         worst = self.stats.max_overlap_fraction
         s = nb.out[:, BUF_S]
-        on = np.flatnonzero(s != 0.0)
-        if on.size:
+        fmax, any_on = koverlap.largest_gap_fraction(s)
+        if any_on:
             rmin, rmax = float(st.radius.min()), float(st.radius.max())
-            frac = 1.0 - s[on]
-            bound = float(frac.max()) * (1.0 + rmax / rmin)
+            bound = fmax * (1.0 + rmax / rmin)
             if rmax == rmin:
                 worst = max(worst, bound)
             elif bound > worst:
-                r1, r2 = st.radius[nb.p1[on]], st.radius[nb.p2[on]]
-                worst = max(worst, float(np.max(frac * (r1 + r2) / np.minimum(r1, r2))))
+                worst = max(worst, koverlap.largest_overlap_fraction(s, nb.p1, nb.p2,
+                                                                      st.radius))
         # walls from the geometry, not the lever-arm factor: a centre that has crossed the
         # plane (the deepest overlaps, alpha > r) has s = 0 there and would be missed
         if nb.wp.size:

@@ -62,7 +62,6 @@ class State:
     """
 
     def __init__(self):
-        self._scratch = None
         for name, shape in FIELDS.items():
             setattr(self, name, np.zeros((0, *shape), INT_FIELDS.get(name, np.float64)))
 
@@ -82,14 +81,13 @@ class State:
     def permute(self, order: np.ndarray) -> None:
         """Reorder rows in place (new row r = old row order[r]); array identities are kept."""
         from dem.kernels.neighbours import permute_rows
-        need = 3 * self.n
-        if self._scratch is None or self._scratch.shape[0] < need:
-            # one float64 buffer for the widest field, kept between rebuilds; the integer
-            # fields (8 and 4 B items) use it through a view
-            self._scratch = np.empty(need, np.float64)
+        # one float64 buffer for the widest field; the integer fields (8 and 4 B items) use it
+        # through a view. Not kept: it would add 24 B per particle to a rebuild's peak, which
+        # comes later, at the pair search
+        scratch = np.empty(3 * self.n, np.float64)
         for name in FIELDS:
             a = getattr(self, name)
-            permute_rows(a, order, self._scratch.view(a.dtype))
+            permute_rows(a, order, scratch.view(a.dtype))
 
     def index_of(self, pid) -> np.ndarray:
         """Current rows of the given persistent ids."""

@@ -15,7 +15,8 @@ plane walls, gravity 9.81 m/s^2, dt = 1e-5 s, skin 0.1 d, N = 20,000 and 100,000
 The bed is twice as wide as deep (box 1.1 d * ceil((2N)^(1/3)) wide) to keep settling short.
 
 Each engine measurement runs in a fresh subprocess with NUMBA_NUM_THREADS = 1 or 2, JIT
-warmed on a small scene first; the timed call is `sim.run(2000)` after a one-step set-up
+warmed on two small scenes first (64 spheres, and one just above SMALL_SCENE for the parallel
+loops); the timed call is `sim.run(2000)` after a one-step set-up
 (the first neighbour build). The peer, LIGGGHTS 3.8.0 (Debian package), runs the same
 positions and steps serially in the same invocation; its own "Loop time" is used.
 Peak memory: ru_maxrss of the worker after the run minus its value after the warm-up, per
@@ -111,9 +112,13 @@ def _worker(spec: dict) -> dict:
         sim = build_sim(xs, lo, hi)
         sim.run(10)
         return {"seconds": time.perf_counter() - t_start}
-    # warm-up on a small scene: compiles (or loads) every kernel the big run uses
-    xs, lo_s, hi_s = box_and_lattice(64)
-    build_sim(xs, lo_s, hi_s).run(10)
+    # warm-up: compiles (or loads) every kernel the big run uses; the second scene is above
+    # SMALL_SCENE, so the parallel loops (and the threading layer) are loaded before rss0 too,
+    # and the memory figure is the run's data, not code
+    from dem.integrator import SMALL_SCENE
+    for n_warm in (64, SMALL_SCENE + 500):
+        xs, lo_s, hi_s = box_and_lattice(n_warm)
+        build_sim(xs, lo_s, hi_s).run(10)
     rss0 = _maxrss_bytes()
     data = np.load(spec["x_file"])
     x, lo, hi = data["x"], tuple(data["lo"]), tuple(data["hi"])

@@ -1,9 +1,10 @@
 """Linked cells, pair search, history transfer and the per-particle incidence lists.
 
-The pair search, the history transfer and the sort of the incidence rows run in parallel (each
-item writes only its own rows, so threads do not change the result); the counting passes and
-the row permutation stay serial (the permutation is compiled for each of the state's array
-types, and in parallel form that cost 9 s more of cold compile for 7 % of a rebuild)."""
+The pair search, the lookup of each new pair's old row and the sort of the incidence rows run
+in parallel (each item writes only its own entries, so threads do not change the result); the
+counting passes, the in-place move of the history rows and the row permutation stay serial
+(the permutation is compiled for each of the state's array types, and in parallel form that
+cost 9 s more of cold compile for 7 % of a rebuild)."""
 import math
 
 import numpy as np
@@ -217,18 +218,17 @@ def _carry_row(hist, tc, k, old_hist, old_tc, src):
 
 
 @njit(parallel=True, cache=True)
-def transfer_pairs(old_ptr, old_idx, old_p1, old_p2, old_pid, old_row, old_hist, old_tc,
-                   pid, p1, p2, hist, tc):
-    """Copy each new pair's history row and t_c record from the old list; zero if new.
+def pair_sources(old_ptr, old_idx, old_p1, old_p2, old_pid, old_row, pid, p1, p2, src):
+    """src[k]: the row pair k had in the old list, -1 if it is new.
 
     The old pair is found through the old incidence row of particle 1 (rows are sorted by the
     partner's persistent id, so a binary search). old_row maps a persistent id to its row in
     the old order (-1: not present); old_pid is the pid of each old row. Each pair writes only
-    its own rows: threads do not change the result."""
+    its own entry: threads do not change the result."""
     for k in prange(p1.shape[0]):
         a = pid[p1[k]]
         b = pid[p2[k]]
-        src = -1
+        s = -1
         r = old_row[a] if a < old_row.shape[0] else -1
         if r >= 0 and r + 1 < old_ptr.shape[0]:
             lo = old_ptr[r]
@@ -246,8 +246,59 @@ def transfer_pairs(old_ptr, old_idx, old_p1, old_p2, old_pid, old_row, old_hist,
                 # particle 1 of a pair has the smaller pid, so pair k is old pair e only if
                 # our particle was particle 1 there too (e >= 0)
                 if e >= 0 and old_pid[old_p2[e]] == b:
-                    src = e
-        _carry_row(hist, tc, k, old_hist, old_tc, src)
+                    s = e
+        src[k] = s
+
+
+@njit(cache=True)
+def _take_row(table, k, src, default):
+    if src >= 0:
+        for q in range(table.shape[1]):
+            table[k, q] = table[src, q]
+    else:
+        for q in range(table.shape[1]):
+            table[k, q] = default[q]
+
+
+@njit(cache=True)
+def gather_rows_in_place(table, src, n_old, default):
+    """Rows 0..len(src)-1 of table become its old rows src[k] (default where src[k] < 0),
+    in place: no second table, so a rebuild's peak memory holds one history table.
+
+    table holds the n_old old rows at the top and has at least max(n_old, len(src)) rows; src
+    is injective. Old row j is wanted by at most one new row; a row is overwritten only once
+    its old content has been taken. Chains start at a row whose old content nobody wants and
+    follow src back; what is left are cycles, each moved through one saved row. Every new row
+    gets exactly the old row's bits, whatever the order of the moves."""
+    n_new = src.shape[0]
+    wanted = np.zeros(max(n_old, n_new), np.uint8)
+    for k in range(n_new):
+        if src[k] >= 0:
+            wanted[src[k]] = 1
+    done = np.zeros(n_new, np.uint8)
+    for t in range(n_new):
+        if wanted[t] == 0:
+            k = t
+            while True:
+                s = src[k]
+                _take_row(table, k, s, default)
+                done[k] = 1
+                if s < 0 or s >= n_new:
+                    break
+                k = s
+    save = np.empty(table.shape[1])
+    for t in range(n_new):
+        if done[t] == 0:
+            for q in range(table.shape[1]):
+                save[q] = table[t, q]
+            k = t
+            while src[k] != t:
+                _take_row(table, k, src[k], default)
+                done[k] = 1
+                k = src[k]
+            for q in range(table.shape[1]):
+                table[k, q] = save[q]
+            done[k] = 1
 
 
 @njit(cache=True)
