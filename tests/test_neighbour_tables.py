@@ -60,3 +60,11 @@ def test_a_rebuild_keeps_its_tables_when_the_list_does_not_grow():
     assert nb.p1.shape[0] == p
     # the same memory: no second table at the rebuild (its peak holds one)
     assert nb.hist.base is stores[0] and nb.out.base is stores[1]
+
+
+def test_mmap_threshold_setting_is_checked(monkeypatch):
+    from dem.memory import fix_mmap_threshold
+    monkeypatch.setenv("DEMFOAM_MMAP_THRESHOLD", "lots")
+    with pytest.raises(ValueError, match="DEMFOAM_MMAP_THRESHOLD"):
+        fix_mmap_threshold()
+    assert fix_mmap_threshold(0) is False        # 0: glibc's own threshold is left alone
