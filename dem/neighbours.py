@@ -159,8 +159,8 @@ class NeighbourLists:
         st.permute(order)
         del order
         counts = np.empty(n, np.int64)
-        # the slab is freed after each build (it would add to the peak, when the old and new
-        # lists coexist) but its width is kept, so that a second search stays the rare case
+        # the slab is freed after each build (with the new pair ids it sets the rebuild's
+        # peak) but its width is kept, so that a second search stays the rare case
         slab = np.empty((n, self.slab_width), np.int32)
         knb.search_pairs(st.x, st.radius, cell_start, lo, cs, nc, periodic, cut_extra, slab,
                          counts)
