@@ -406,8 +406,13 @@ def main(argv=None) -> int:
     try:
         summary = run_case(a.case, bridge=a.bridge, nprocs=a.nprocs, end_time=a.end_time, restart=a.restart,
                            timeout=a.timeout)
-    except KeyboardInterrupt as exc:  # Ctrl-C, or SIGTERM while the solver runs (coupler/bridges)
-        sig = "SIGTERM" if "SIGTERM" in str(exc) else "interrupt"
+    except (KeyboardInterrupt, SystemError) as exc:  # Ctrl-C, or SIGTERM while the solver runs
+        from .bridges.solver import interrupt_in
+
+        stop = interrupt_in(exc)               # a SystemError: the interrupt came inside numba
+        if stop is None:
+            raise
+        sig = "SIGTERM" if "SIGTERM" in str(stop) else "interrupt"
         print(f"[run_case] stopped by {sig}: the solver was stopped; continue with --restart", file=sys.stderr,
               flush=True)
         return _leave(143 if sig == "SIGTERM" else 130)

@@ -258,3 +258,40 @@ def test_log_tail_always_holds_the_fatal_error(tmp_path):
     # a short log is shown whole, the block once
     log.write_text("\n".join(["a", "b"] + fatal) + "\n")
     assert log_tail([log]).count("FOAM FATAL") == 1 and "\na\n" in log_tail([log])
+
+
+def _interrupt_inside_numba():
+    """The exception a SIGTERM leaves when it lands as numba returns an array: SystemErrors
+    caused by the handler's KeyboardInterrupt."""
+    try:
+        try:
+            raise KeyboardInterrupt("SIGTERM")
+        except KeyboardInterrupt as k:
+            raise SystemError("_numba_unpickle returned a result with an exception set") from k
+    except SystemError as inner:
+        try:
+            raise SystemError("CPUDispatcher(cell_sort) returned a result with an exception set") from inner
+        except SystemError as outer:
+            return outer
+
+
+def test_an_interrupt_inside_numba_is_still_a_stop(tmp_path, monkeypatch):
+    from coupler.bridges.solver import interrupt_in
+    from coupler.cases.fluidised_bed import run as bed_run
+
+    exc = _interrupt_inside_numba()
+    assert str(interrupt_in(exc)) == "SIGTERM"
+    assert interrupt_in(SystemError("a real fault")) is None
+
+    def stopped(*a, **k):
+        raise exc
+
+    def broken(*a, **k):
+        raise SystemError("a real fault")
+
+    argv = ["--quick", "--no-render", "--out", str(tmp_path / "run")]
+    monkeypatch.setattr(bed_run, "run_bed", stopped)
+    assert bed_run.main(argv) == 143           # stopped, as by a SIGTERM elsewhere
+    monkeypatch.setattr(bed_run, "run_bed", broken)
+    with pytest.raises(SystemError, match="a real fault"):
+        bed_run.main(argv)

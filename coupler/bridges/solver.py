@@ -68,6 +68,22 @@ def _sigterm_interrupts(signum, frame):
     raise KeyboardInterrupt("SIGTERM")
 
 
+def interrupt_in(exc: BaseException):
+    """The KeyboardInterrupt behind exc (exc itself, or one in its chain of causes), else None.
+
+    A signal's handler runs at the next Python bytecode, and compiled numba code runs Python
+    when it returns an array (it unpickles the array's type there). A SIGTERM that lands then
+    raises its KeyboardInterrupt inside numba's call, which reports it as a SystemError
+    ("returned a result with an exception set") caused by the interrupt: a stop all the same."""
+    seen = set()
+    while exc is not None and id(exc) not in seen:
+        if isinstance(exc, KeyboardInterrupt):
+            return exc
+        seen.add(id(exc))
+        exc = exc.__cause__ or exc.__context__
+    return None
+
+
 def _hold_sigterm() -> bool:
     """While a solver runs, SIGTERM raises KeyboardInterrupt (only from the main thread, and
     only where nobody else has set a handler)."""

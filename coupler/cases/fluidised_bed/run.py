@@ -490,10 +490,14 @@ def main(argv=None) -> int:
         try:
             res = run_bed(settings, out, bridge=a.bridge, render=not a.no_render, packing_from=a.packing,
                           resume=a.resume)
-        except KeyboardInterrupt as exc:  # Ctrl-C, or SIGTERM while the solver runs (coupler/bridges)
+        except (KeyboardInterrupt, SystemError) as exc:  # Ctrl-C, or SIGTERM while the solver runs
+            from coupler.bridges.solver import interrupt_in
             from coupler.run_case import _leave
 
-            sig = "SIGTERM" if "SIGTERM" in str(exc) else "interrupt"
+            stop = interrupt_in(exc)           # a SystemError: the interrupt came inside numba
+            if stop is None:
+                raise
+            sig = "SIGTERM" if "SIGTERM" in str(stop) else "interrupt"
             print(f"[fluidised-bed] stopped by {sig}: continue from the last checkpoint with the same "
                   f"options and --resume (--out {out})", file=sys.stderr, flush=True)
             return _leave(143 if sig == "SIGTERM" else 130)
