@@ -289,6 +289,10 @@ def test_an_interrupt_inside_numba_is_still_a_stop(tmp_path, monkeypatch):
     def broken(*a, **k):
         raise SystemError("a real fault")
 
+    # an earlier test of this process may have killed an MPI partner: main() would then leave
+    # through os._exit (coupler.run_case._leave) and take pytest with it
+    import coupler.bridges.mpi as mpi_bridge
+    monkeypatch.setattr(mpi_bridge, "_PARTNER_KILLED", [False])
     argv = ["--quick", "--no-render", "--out", str(tmp_path / "run")]
     monkeypatch.setattr(bed_run, "run_bed", stopped)
     assert bed_run.main(argv) == 143           # stopped, as by a SIGTERM elsewhere
