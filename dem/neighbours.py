@@ -34,8 +34,9 @@ class NeighbourLists:
         self.hist, self.out = np.zeros((0, width)), np.zeros((0, 8))
         self.live = np.zeros(0, np.uint8)
         # per pair: the gap beyond its reach at the rebuild, less a margin [m] (set_slack; -inf:
-        # not known, e.g. lists read from a restart; see pair_forces in the generated kernels)
-        self.slack = np.zeros(0)
+        # not known, e.g. lists read from a restart; see pair_forces in the generated kernels);
+        # float32 rounded down (4 B a pair): the skip test only needs a lower bound
+        self.slack = np.zeros(0, np.float32)
         self.ptr, self.idx = np.zeros(1, np.int64), np.empty(0, np.int32)
         self.wp, self.ww = e32.copy(), e32.copy()
         self.whist, self.wout = np.zeros((0, width)), np.zeros((0, 8))
@@ -60,7 +61,7 @@ class NeighbourLists:
         for k, rows in (("live", "out"), ("wlive", "wout")):
             if k not in arrays:
                 setattr(nb, k, np.ones(getattr(nb, rows).shape[0], np.uint8))
-        nb.slack = np.full(nb.p1.shape[0], -np.inf)
+        nb.slack = np.full(nb.p1.shape[0], -np.inf, np.float32)
         nb.hist_names = tuple(hist_names)
         return nb
 
@@ -102,7 +103,7 @@ class NeighbourLists:
         """Each pair's slack at the positions x of the rebuild just done (knb.pair_slack);
         reach (rows,) [m] per parameter row."""
         self.slack = None           # the old slack goes first: it is not read here
-        self.slack = np.empty(self.p1.shape[0])
+        self.slack = np.empty(self.p1.shape[0], np.float32)
         knb.pair_slack(x, radius, material, self.p1, self.p2, periodic, matpair,
                        np.ascontiguousarray(reach, dtype=np.float64), self.slack)
 
@@ -130,6 +131,8 @@ class NeighbourLists:
         r1 + r2 + cut_extra [m], particle-wall pairs closer than r + cut_extra; histories of
         pairs listed before are carried over by persistent id."""
         n = st.n
+        # the old slack and live flags are not read here: gone before the peak
+        self.slack, self.live = None, None
         # the old order's pids (rows are permuted below) and pid -> old row
         old_pid = st.pid.copy()
         old_row = np.full(next_pid, -1, np.int64)
@@ -159,23 +162,24 @@ class NeighbourLists:
         st.permute(order)
         del order
         counts = np.empty(n, np.int64)
-        # the slab is freed after each build (with the new pair ids it sets the rebuild's
-        # peak) but its width is kept, so that a second search stays the rare case
+        # the slab holds slab_width partners per row, the rows with more are searched again
+        # into a second, short table: a width for the fullest row would set the rebuild's
+        # peak memory (with the new pair ids) for the sake of a few rows
         slab = np.empty((n, self.slab_width), np.int32)
         knb.search_pairs(st.x, st.radius, cell_start, lo, cs, nc, periodic, cut_extra, slab,
                          counts)
         most = int(counts.max()) if n else 0
-        if most > self.slab_width:
-            self.slab_width = most + most // 4 + 1
-            slab = np.empty((n, self.slab_width), np.int32)
-            knb.search_pairs(st.x, st.radius, cell_start, lo, cs, nc, periodic, cut_extra,
-                             slab, counts)
-        offsets = np.empty(n + 1, np.int64)
+        rows = np.flatnonzero(counts > self.slab_width).astype(np.int32)
+        wide = np.empty((rows.shape[0], most), np.int32)
+        # called with no rows too: compiled at the first build, not in the middle of a run
+        knb.search_rows(rows, st.x, st.radius, cell_start, lo, cs, nc, periodic, cut_extra, wide)
         P = int(counts.sum())
         p1 = np.empty(P, np.int32)
         p2 = np.empty(P, np.int32)
-        knb.pairs_from_slab(slab, counts, st.pid, offsets, p1, p2)
-        del slab
+        knb.pairs_from_slab(slab, counts, st.pid, rows, wide, p1, p2)
+        del slab, wide, rows
+        self.slab_width = slab_width_for(counts)
+        del counts
         # the history and buffer rows move inside their tables (gather_rows_in_place): a second
         # table would double the lists' share of the peak memory at every rebuild
         src = np.empty(P, np.int32)
@@ -189,12 +193,6 @@ class NeighbourLists:
         empty_row[BUF_TC] = np.inf         # no contact time seen yet
         knb.gather_rows_in_place(out, src, n_old, empty_row)
         del src
-        # the old pairs are done with: released before the incidence rows are built
-        self.p1, self.p2, self.ptr, self.idx, self.live = p1, p2, None, None, None
-        hist, out = hist[:P], out[:P]
-        out[:, :BUF_TC] = 0.0              # the forces are the next step's; t_c is history
-        live = np.ones(P, np.uint8)          # carried history rows may be touching
-        ptr, idx = knb.incidence(n, p1, p2, st.pid)
         woff = np.zeros(n + 1, np.int64)
         knb.search_walls(st.x, st.radius, wall_point, wall_normal, cut_extra, True, woff,
                          self.wp, self.ww)
@@ -211,10 +209,32 @@ class NeighbourLists:
         knb.transfer_walls(self.wptr, self.ww, old_row, self.whist,
                            self.wout[:, BUF_TC].copy(), st.pid, wp, ww, whist, wtc)
         wout[:, BUF_TC] = wtc
+        del old_row, old_pid, wtc
+        self.wp, self.ww, self.whist, self.wout, self.wlive, self.wptr = wp, ww, whist, wout, wlive, woff
+        # the old pairs are done with: released before the incidence rows are built
+        self.p1, self.p2, self.ptr, self.idx = p1, p2, None, None
+        hist, out = hist[:P], out[:P]
+        out[:, :BUF_TC] = 0.0              # the forces are the next step's; t_c is history
+        live = np.ones(P, np.uint8)          # carried history rows may be touching
+        ptr, idx = knb.incidence(n, p1, p2, st.pid)
         self.p1, self.p2, self.hist, self.out, self.live = p1, p2, hist, out, live
         self.ptr, self.idx = ptr, idx
-        self.wp, self.ww, self.whist, self.wout, self.wlive, self.wptr = wp, ww, whist, wout, wlive, woff
         self.hist_names = tuple(hist_names)
+
+
+def slab_width_for(counts) -> int:
+    """The pair search's slab width for the next build, from this build's partner counts per
+    row: the width that minimises the slab plus the second table of the rows beyond it
+    (n w + rows(w) most, in slots), with at most 1/16 of the rows searched twice."""
+    n = counts.shape[0]
+    if n == 0:
+        return 1
+    hist = np.bincount(counts)
+    most = hist.shape[0] - 1
+    over = n - np.cumsum(hist)              # over[w]: rows with more than w partners
+    w = np.arange(hist.shape[0])
+    cost = np.where(over <= n // 16, n * w + over * most, np.iinfo(np.int64).max)
+    return max(1, int(np.argmin(cost)))
 
 
 def adapted_skin(skin: float, skin_min: float, skin_max: float | None, interval: int,

@@ -11,12 +11,24 @@ FIELDS = {"x": (3,), "v": (3,), "omega": (3,), "force": (3,), "torque": (3,),
           "radius": (), "mass": (), "inertia": (), "implicit_beta": (),
           "liquid": (), "material": (), "pid": ()}
 INT_FIELDS = {"material": np.int32, "pid": np.int64}
+# fields that many scenes never set (no fluid, no external force, dry): while all their bits are
+# zero they are kept as fresh zero pages, which take no memory, and are not reordered
+OFTEN_ZERO_FIELDS = ("external_force", "implicit_u", "implicit_impulse", "implicit_beta", "liquid")
 # the inputs of a step: a NaN/inf in any of them spreads to every neighbour within a few steps
 CHECKED_FIELDS = ("x", "v", "omega", "external_force", "implicit_u", "implicit_beta", "radius", "mass",
                   "inertia")
 # peak memory per particle of the first neighbour build (state + lists + history + the
 # build's temporaries), measured: 1.1 kB at 1e6 particles in a dense bed
 PEAK_BYTES_PER_PARTICLE = 1100
+
+
+def all_bits_zero(a: np.ndarray) -> bool:
+    """True where every element of a is +0 bit for bit (a -0.0 counts as set). Reading the
+    untouched pages of a fresh zero array maps the kernel's zero page: no memory is used."""
+    if a.size == 0:
+        return True
+    a = np.ascontiguousarray(a)
+    return not a.view(np.dtype(f"u{a.dtype.itemsize}")).any()
 
 
 class StateError(ValueError):
@@ -74,9 +86,21 @@ class State:
         for name, shape in FIELDS.items():
             old = getattr(self, name)
             add = arrays.get(name)
+            if name in OFTEN_ZERO_FIELDS and all_bits_zero(old) and (
+                    add is None or all_bits_zero(np.asarray(add, old.dtype))):
+                setattr(self, name, np.zeros((old.shape[0] + n_new, *shape), old.dtype))
+                continue
             if add is None:
                 add = np.zeros((n_new, *shape), old.dtype)
             setattr(self, name, np.ascontiguousarray(np.concatenate([old, add.astype(old.dtype)])))
+
+    def untouch_zero_fields(self) -> None:
+        """Replace each of OFTEN_ZERO_FIELDS whose bits are all zero by fresh zeros (read from
+        a file, say), so that it takes no memory until something writes it."""
+        for name in OFTEN_ZERO_FIELDS:
+            a = getattr(self, name)
+            if all_bits_zero(a):
+                setattr(self, name, np.zeros(a.shape, a.dtype))
 
     def permute(self, order: np.ndarray) -> None:
         """Reorder rows in place (new row r = old row order[r]); array identities are kept."""
@@ -87,6 +111,10 @@ class State:
         scratch = np.empty(3 * self.n, np.float64)
         for name in FIELDS:
             a = getattr(self, name)
+            # all zero bits (-0.0 counts as set): the reordered array would be the same, and
+            # writing it would make its pages resident
+            if name in OFTEN_ZERO_FIELDS and all_bits_zero(a):
+                continue
             permute_rows(a, order, scratch.view(a.dtype))
 
     def index_of(self, pid) -> np.ndarray:

@@ -19,9 +19,12 @@ warmed on two small scenes first (64 spheres, and one just above SMALL_SCENE for
 loops); the timed call is `sim.run(2000)` after a one-step set-up
 (the first neighbour build). The peer, LIGGGHTS 3.8.0 (Debian package), runs the same
 positions and steps serially in the same invocation; its own "Loop time" is used.
-Peak memory: ru_maxrss of the worker after the run minus its value after the warm-up, per
-particle. JIT: time from a fresh interpreter to the end of a 10-step run of a small scene,
-with an empty NUMBA_CACHE_DIR and kernel directory (cold) and again with them filled (warm).
+Peak memory: the worker's peak resident size during the run (VmHWM, reset after the warm-up
+through /proc/self/clear_refs) minus its resident size at that point, per particle; where the
+reset is refused, ru_maxrss after the run minus after the warm-up (which can hide part of the
+run under the warm-up's own peak, and reads low). JIT: time from a fresh interpreter to the
+end of a 10-step run of a small scene, with an empty NUMBA_CACHE_DIR and kernel directory
+(cold) and again with them filled (warm).
 
 `--quick`: N = 2,000, 200 steps per phase (a smoke run; the figures mean little).
 """
@@ -101,6 +104,26 @@ def _maxrss_bytes() -> int:
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024   # Linux: kB
 
 
+def _proc_status(key: str) -> int:
+    """A size field of /proc/self/status (VmRSS, VmHWM) [bytes]."""
+    with open("/proc/self/status") as f:
+        for line in f:
+            if line.startswith(key + ":"):
+                return int(line.split()[1]) * 1024
+    raise KeyError(key)
+
+
+def _reset_peak() -> int | None:
+    """Reset the peak resident size to the current one (Linux >= 4.0); that size [bytes], or
+    None where the kernel refuses."""
+    try:
+        with open("/proc/self/clear_refs", "w") as f:
+            f.write("5")
+        return _proc_status("VmRSS")
+    except OSError:
+        return None
+
+
 # --------------------------------------------------------------------------- worker side
 def _worker(spec: dict) -> dict:
     """Runs in a subprocess: one timed phase, or a settle, or a JIT-time probe."""
@@ -119,7 +142,10 @@ def _worker(spec: dict) -> dict:
     for n_warm in (64, SMALL_SCENE + 500):
         xs, lo_s, hi_s = box_and_lattice(n_warm)
         build_sim(xs, lo_s, hi_s).run(10)
+    import gc
+    gc.collect()
     rss0 = _maxrss_bytes()
+    base = _reset_peak()
     data = np.load(spec["x_file"])
     x, lo, hi = data["x"], tuple(data["lo"]), tuple(data["hi"])
     if mode == "settle":
@@ -140,11 +166,14 @@ def _worker(spec: dict) -> dict:
     sim.run(spec["steps"])
     seconds = time.perf_counter() - t0
     rss1 = _maxrss_bytes()
+    peak = _proc_status("VmHWM") - base if base is not None else rss1 - rss0
     out = {"seconds": seconds, "threads": numba.get_num_threads(), "n": len(x),
            "steps": spec["steps"], "particle_steps_per_s": len(x) * spec["steps"] / seconds,
            "rebuilds": sim.stats.rebuilds - rebuilds0, "mean_z": float(sim.state.x[:, 2].mean()),
            "maxrss_after_warmup": rss0, "maxrss_after_run": rss1,
-           "bytes_per_particle": (rss1 - rss0) / len(x)}
+           "memory_measure": "VmHWM reset" if base is not None else "maxrss delta",
+           "maxrss_delta_per_particle": (rss1 - rss0) / len(x),
+           "bytes_per_particle": peak / len(x)}
     if spec.get("coordination"):
         out["coordination"] = float(np.mean(sim.coordination()))
     return out

@@ -65,6 +65,7 @@ def load_restart(path):
                 setattr(st, k, np.zeros((st.x.shape[0], *FIELDS[k])))
                 continue
             setattr(st, k, np.ascontiguousarray(z[key]))
+        st.untouch_zero_fields()
         sim._next_pid = meta["next_pid"]
         sim._has_implicit = meta.get("has_implicit", meta.get("has_drag", False))
         for k, v in meta["stats"].items():

@@ -2,7 +2,8 @@
 
 The pair search, the lookup of each new pair's old row and the sort of the incidence rows run
 in parallel (each item writes only its own entries, so threads do not change the result); the
-counting passes, the in-place move of the history rows and the row permutation stay serial
+counting passes, the second search of the few rows that overflow the pair search's slab, the
+in-place move of the history rows and the row permutation stay serial
 (the permutation is compiled for each of the state's array types, and in parallel form that
 cost 9 s more of cold compile for 7 % of a rebuild)."""
 import math
@@ -84,54 +85,69 @@ def _pick(k, c0, c1, c2):
     return c2
 
 
+@njit(cache=True, inline="always")
+def _row_partners(i, x, radius, cell_start, lo, cs, nc, per, cut_extra, dest, drow):
+    """Partners j > i of row i (rows sorted by cell) closer than r_i + r_j + cut_extra, over
+    the 27 cells, in search order: the first dest.shape[1] go to dest[drow, :]. Returns their
+    number (all of them, also those that did not fit). per (3,) [m]: periodic lengths."""
+    cap = dest.shape[1]
+    qx = min(max(int(math.floor((x[i, 0] - lo[0]) / cs[0])), 0), nc[0] - 1)
+    qy = min(max(int(math.floor((x[i, 1] - lo[1]) / cs[1])), 0), nc[1] - 1)
+    qz = min(max(int(math.floor((x[i, 2] - lo[2]) / cs[2])), 0), nc[2] - 1)
+    kx, x0, x1, x2 = _axis_cells(qx, nc[0], per[0] > 0.0)
+    ky, y0, y1, y2 = _axis_cells(qy, nc[1], per[1] > 0.0)
+    kz, z0, z1, z2 = _axis_cells(qz, nc[2], per[2] > 0.0)
+    cnt = 0
+    ri = radius[i]
+    for ax in range(kx):
+        cx = _pick(ax, x0, x1, x2)
+        for ay in range(ky):
+            cy = _pick(ay, y0, y1, y2)
+            for az in range(kz):
+                cz = _pick(az, z0, z1, z2)
+                c = (cx * nc[1] + cy) * nc[2] + cz
+                for j in range(max(cell_start[c], i + 1), cell_start[c + 1]):
+                    dx, dy, dz = min_image(x[i, 0] - x[j, 0], x[i, 1] - x[j, 1],
+                                           x[i, 2] - x[j, 2], per)
+                    rc = ri + radius[j] + cut_extra
+                    if dx * dx + dy * dy + dz * dz < rc * rc:
+                        if cnt < cap:
+                            dest[drow, cnt] = j
+                        cnt += 1
+    return cnt
+
+
 @njit(parallel=True, cache=True)
 def search_pairs(x, radius, cell_start, lo, cs, nc, per, cut_extra, slab, counts):
-    """Partners j > i (rows sorted by cell) closer than r_i + r_j + cut_extra, over the 27 cells.
-
-    One pass: row i's partners go to slab[i, :] in search order and their number to
-    counts[i]; where it exceeds slab.shape[1] only the count is right (the caller widens the
-    slab and searches again). per (3,) [m]: periodic lengths (0: none)."""
-    n = x.shape[0]
-    cap = slab.shape[1]
-    for i in prange(n):
-        qx = min(max(int(math.floor((x[i, 0] - lo[0]) / cs[0])), 0), nc[0] - 1)
-        qy = min(max(int(math.floor((x[i, 1] - lo[1]) / cs[1])), 0), nc[1] - 1)
-        qz = min(max(int(math.floor((x[i, 2] - lo[2]) / cs[2])), 0), nc[2] - 1)
-        kx, x0, x1, x2 = _axis_cells(qx, nc[0], per[0] > 0.0)
-        ky, y0, y1, y2 = _axis_cells(qy, nc[1], per[1] > 0.0)
-        kz, z0, z1, z2 = _axis_cells(qz, nc[2], per[2] > 0.0)
-        cnt = 0
-        ri = radius[i]
-        for ax in range(kx):
-            cx = _pick(ax, x0, x1, x2)
-            for ay in range(ky):
-                cy = _pick(ay, y0, y1, y2)
-                for az in range(kz):
-                    cz = _pick(az, z0, z1, z2)
-                    c = (cx * nc[1] + cy) * nc[2] + cz
-                    for j in range(max(cell_start[c], i + 1), cell_start[c + 1]):
-                        dx, dy, dz = min_image(x[i, 0] - x[j, 0], x[i, 1] - x[j, 1],
-                                               x[i, 2] - x[j, 2], per)
-                        rc = ri + radius[j] + cut_extra
-                        if dx * dx + dy * dy + dz * dz < rc * rc:
-                            if cnt < cap:
-                                slab[i, cnt] = j
-                            cnt += 1
-        counts[i] = cnt
+    """Every row's partner count in counts[i] and its first slab.shape[1] partners in slab[i]
+    (_row_partners); rows with more are searched again by search_rows."""
+    for i in prange(x.shape[0]):
+        counts[i] = _row_partners(i, x, radius, cell_start, lo, cs, nc, per, cut_extra, slab, i)
 
 
 @njit(cache=True)
-def pairs_from_slab(slab, counts, pid, offsets, p1, p2):
-    """Compact the slab into the pair list (row i's pairs from offsets[i], the particle with the
-    smaller persistent id first); offsets (n+1,) is filled here."""
-    n = counts.shape[0]
-    offsets[0] = 0
-    for i in range(n):
-        offsets[i + 1] = offsets[i] + counts[i]
-    for i in range(n):
-        w = offsets[i]
-        for q in range(counts[i]):
-            j = slab[i, q]
+def search_rows(rows, x, radius, cell_start, lo, cs, nc, per, cut_extra, wide):
+    """All partners of the rows ``rows`` (those that overflowed the slab) into wide[r, :].
+    Serial: a few per cent of the rows, not worth a second parallel kernel's compile."""
+    for r in range(rows.shape[0]):
+        _row_partners(rows[r], x, radius, cell_start, lo, cs, nc, per, cut_extra, wide, r)
+
+
+@njit(cache=True)
+def pairs_from_slab(slab, counts, pid, rows, wide, p1, p2):
+    """Compact the slab into the pair list (row i's pairs in search order, the particle with
+    the smaller persistent id first). Rows whose count exceeds the slab's width take their
+    partners from wide (row r of wide is row rows[r]; rows ascending)."""
+    cap = slab.shape[1]
+    w = 0
+    r = 0
+    for i in range(counts.shape[0]):
+        c = counts[i]
+        for q in range(c):
+            if c > cap:
+                j = wide[r, q]
+            else:
+                j = slab[i, q]
             if pid[i] < pid[j]:
                 p1[w] = i
                 p2[w] = j
@@ -139,6 +155,8 @@ def pairs_from_slab(slab, counts, pid, offsets, p1, p2):
                 p1[w] = j
                 p2[w] = i
             w += 1
+        if c > cap:
+            r += 1
 
 
 #: the slack's margin over the contact distance r1 + r2 + reach (pair_slack): far above the
@@ -157,7 +175,12 @@ def pair_slack(x, radius, material, p1, p2, per, matpair, reach, slack):
         j = p2[k]
         dx, dy, dz = min_image(x[i, 0] - x[j, 0], x[i, 1] - x[j, 1], x[i, 2] - x[j, 2], per)
         rc = radius[i] + radius[j] + reach[matpair[material[i], material[j]]]
-        slack[k] = math.sqrt(dx * dx + dy * dy + dz * dz) - rc - SLACK_MARGIN * rc
+        s = math.sqrt(dx * dx + dy * dy + dz * dz) - rc - SLACK_MARGIN * rc
+        # stored in float32, rounded down: a smaller slack only skips fewer pairs
+        f = np.float32(s)
+        if f > s:
+            f = np.nextafter(f, np.float32(-np.inf))
+        slack[k] = f
 
 
 @njit(cache=True)
