@@ -496,8 +496,9 @@ class Simulation:
             rel = (r1 + r2 - d) / np.minimum(r1, r2)
             if new_from:
                 rel = np.where(np.maximum(st.pid[p1], st.pid[p2]) >= new_from, rel, -np.inf)
-            if rel.max() > worst:
-                worst, k = float(rel.max()), c0 + int(rel.argmax())
+            q = int(rel.argmax())
+            if rel[q] > worst:
+                worst, k = float(rel[q]), c0 + q
         if worst > tol:
             raise ValueError(f"initial overlap of particles {st.pid[nb.p1[k]]} and "
                              f"{st.pid[nb.p2[k]]} is {worst:.3g} of the smaller radius; "

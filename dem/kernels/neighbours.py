@@ -326,7 +326,9 @@ def gather_rows_in_place(table, src, n_old, default):
 
 @njit(cache=True)
 def transfer_walls(old_wptr, old_ww, old_row, old_hist, old_tc, pid, wp, ww, hist, tc):
-    """Wall-pair version of transfer_pairs (old rows hold each particle's walls in order)."""
+    """Each new wall pair k takes its old row's history and t_c record (_carry_row): the old
+    pair of the same particle (pid) and wall, found in its old rows (each particle's walls in
+    order); src -1 where it is new."""
     for k in range(wp.shape[0]):
         a = pid[wp[k]]
         src = -1
